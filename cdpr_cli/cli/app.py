@@ -1,0 +1,48 @@
+"""Entry point of the ``cdpr`` command.
+
+Only typer and the standard library are imported here, so ``cdpr --version`` and
+``cdpr validate`` stay fast; each subcommand imports what it needs when it runs.
+"""
+
+from __future__ import annotations
+
+import typer
+
+from cdpr_cli import __version__
+from cdpr_cli.cli import compare, export, run, sweep, validate, workspace
+
+app = typer.Typer(
+    name="cdpr",
+    help="Simulate and control cable-driven parallel robots.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        print(f"cdpr {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """Simulate and control cable-driven parallel robots."""
+
+
+app.command("run")(run.command)
+app.command("validate")(validate.command)
+app.command("compare")(compare.command)
+app.command("export")(export.command)
+app.command("workspace")(workspace.command)
+app.command("sweep")(sweep.command)
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()
