@@ -1,0 +1,180 @@
+"""Small dense linear algebra for the compiled allocators (numba, no allocation per call).
+
+LAPACK through ``np.linalg`` costs microseconds of call overhead for 6 x 8
+matrices; these Householder routines work in caller-provided scratch space so the
+closed loop and the batch API allocate nothing per problem.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+RANK_RTOL = 1e-10
+"""A pivot ``|R_jj| <= RANK_RTOL * |R_00|`` ends the numerical rank."""
+
+
+class LsqWork(NamedTuple):
+    """Scratch space of :func:`minnorm_lstsq` for problems up to ``n x n``."""
+
+    M: FloatArray  # (n, n) matrix being factorised
+    V: FloatArray  # (n, n) Householder vectors, one per column
+    beta: FloatArray  # (n,)
+    perm: IntArray  # (n,) column permutation
+    M2: FloatArray  # (n, n) second factorisation (rank-deficient / wide case)
+    V2: FloatArray
+    beta2: FloatArray
+    perm2: IntArray
+    rhs: FloatArray  # (n,)
+    w: FloatArray  # (n,)
+
+
+def make_lsq_work(n: int) -> LsqWork:
+    """Scratch space for least-squares problems with at most ``n`` rows and ``n`` columns."""
+    return LsqWork(
+        np.zeros((n, n)), np.zeros((n, n)), np.zeros(n), np.zeros(n, np.int64),
+        np.zeros((n, n)), np.zeros((n, n)), np.zeros(n), np.zeros(n, np.int64),
+        np.zeros(n), np.zeros(n),
+    )
+
+
+@numba.njit(cache=True)
+def householder_qr(M: FloatArray, nr: int, nc: int, V: FloatArray, beta: FloatArray,
+                   perm: IntArray, pivot: bool) -> int:
+    """Factorise ``M[:nr, :nc] P = Q R`` in place; return the numerical rank.
+
+    On return the upper triangle of ``M`` holds R (columns in pivoted order),
+    ``V[:, j]`` / ``beta[j]`` the j-th reflector ``I - beta v v^T`` acting on rows
+    ``j:nr``, and ``perm[j]`` the original index of pivoted column j.
+    """
+    for j in range(nc):
+        perm[j] = j
+    kmax = min(nr, nc)
+    r00 = 0.0
+    for j in range(kmax):
+        if pivot:
+            best = j
+            bestn = -1.0
+            for c in range(j, nc):
+                s = 0.0
+                for r in range(j, nr):
+                    s += M[r, c] * M[r, c]
+                if s > bestn:
+                    bestn = s
+                    best = c
+            if best != j:
+                for r in range(nr):
+                    M[r, j], M[r, best] = M[r, best], M[r, j]
+                perm[j], perm[best] = perm[best], perm[j]
+        alpha = 0.0
+        for r in range(j, nr):
+            alpha += M[r, j] * M[r, j]
+        alpha = np.sqrt(alpha)
+        if j == 0:
+            r00 = alpha
+        if alpha <= RANK_RTOL * r00 or alpha == 0.0:
+            return j
+        x0 = M[j, j]
+        sgn = 1.0 if x0 >= 0.0 else -1.0
+        vnorm2 = 0.0
+        for r in range(j, nr):
+            V[r, j] = M[r, j]
+        V[j, j] = x0 + sgn * alpha
+        for r in range(j, nr):
+            vnorm2 += V[r, j] * V[r, j]
+        b = 2.0 / vnorm2
+        beta[j] = b
+        M[j, j] = -sgn * alpha
+        for r in range(j + 1, nr):
+            M[r, j] = 0.0
+        for c in range(j + 1, nc):
+            s = 0.0
+            for r in range(j, nr):
+                s += V[r, j] * M[r, c]
+            s *= b
+            for r in range(j, nr):
+                M[r, c] -= s * V[r, j]
+    return kmax
+
+
+@numba.njit(cache=True)
+def apply_qt(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> None:
+    """``x[:nr] <- Q^T x`` for the first ``k`` reflectors of :func:`householder_qr`."""
+    for j in range(k):
+        s = 0.0
+        for r in range(j, nr):
+            s += V[r, j] * x[r]
+        s *= beta[j]
+        for r in range(j, nr):
+            x[r] -= s * V[r, j]
+
+
+@numba.njit(cache=True)
+def apply_q(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> None:
+    """``x[:nr] <- Q x`` for the first ``k`` reflectors of :func:`householder_qr`."""
+    for j in range(k - 1, -1, -1):
+        s = 0.0
+        for r in range(j, nr):
+            s += V[r, j] * x[r]
+        s *= beta[j]
+        for r in range(j, nr):
+            x[r] -= s * V[r, j]
+
+
+@numba.njit(cache=True)
+def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: FloatArray,
+                  wk: LsqWork) -> int:
+    """Minimum-norm least-squares solution of ``A[:, cols[:nc]] z = b``; return the rank.
+
+    Works for tall, wide and rank-deficient systems (as ``np.linalg.lstsq``):
+    a column-pivoted QR gives the rank r and ``R_top z' = c``; when ``r < nc``
+    a second QR of ``R_top^T`` gives the minimum-norm solution of that
+    underdetermined system. ``z[:nc]`` receives the solution (in ``cols`` order).
+    """
+    nr = A.shape[0]
+    M = wk.M
+    for j in range(nc):
+        cj = cols[j]
+        for r in range(nr):
+            M[r, j] = A[r, cj]
+    rhs = wk.rhs
+    for r in range(nr):
+        rhs[r] = b[r]
+    rank = householder_qr(M, nr, nc, wk.V, wk.beta, wk.perm, True)
+    apply_qt(wk.V, wk.beta, rank, nr, rhs)
+    w = wk.w
+    if rank == nc:
+        for j in range(nc - 1, -1, -1):
+            s = rhs[j]
+            for c in range(j + 1, nc):
+                s -= M[j, c] * w[c]
+            w[j] = s / M[j, j]
+    elif rank == 0:
+        for j in range(nc):
+            w[j] = 0.0
+    else:
+        # R_top (rank x nc) has full row rank: factorise its transpose, R_top^T = Q2 R2
+        M2 = wk.M2
+        for j in range(nc):
+            for r in range(rank):
+                M2[j, r] = M[r, j]
+        householder_qr(M2, nc, rank, wk.V2, wk.beta2, wk.perm2, False)
+        # R2^T y = c (forward substitution), then w = Q2 [y; 0]
+        for j in range(rank):
+            s = rhs[j]
+            for c in range(j):
+                s -= M2[c, j] * w[c]
+            w[j] = s / M2[j, j]
+        for j in range(rank, nc):
+            w[j] = 0.0
+        apply_q(wk.V2, wk.beta2, rank, nc, w)
+    perm = wk.perm
+    for j in range(nc):
+        z[perm[j]] = w[j]
+    return rank

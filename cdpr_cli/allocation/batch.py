@@ -1,0 +1,133 @@
+"""Batch allocation: K problems in one call, timed per problem.
+
+``allocate_batch(method, W, U, tension_min, tension_max, **options)`` with W of
+shape (K, 6, m) and U of shape (K, 6). The compiled allocators loop inside one
+numba kernel; ``qp`` loops in Python over qpsolvers calls.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numba
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cdpr_cli._clock import monotonic_ns
+from cdpr_cli.allocation.bvls import BvlsWork, make_bvls_work
+from cdpr_cli.allocation.compiled import CODE_PINV, allocate_compiled
+from cdpr_cli.allocation.registry import get_allocator
+from cdpr_cli.allocation.status import is_feasible
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Result of :func:`allocate_batch`.
+
+    Attributes
+    ----------
+    tension : (K, m) array
+        Tensions, N.
+    status : (K,) int array
+        Status bits of :mod:`cdpr_cli.allocation.status`.
+    solve_time : (K,) array
+        Wall time of each solve, s.
+    """
+
+    tension: FloatArray
+    status: IntArray
+    solve_time: FloatArray
+
+    @property
+    def feasible(self) -> NDArray[np.bool_]:
+        """True where the wrench was met within the bounds."""
+        return is_feasible(self.status)
+
+
+def per_cable(value: ArrayLike, m: int, what: str = "tension") -> FloatArray:
+    """Broadcast a scalar or per-cable value (N) to shape (m,)."""
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0:
+        return np.full(m, float(arr))
+    if arr.shape != (m,):
+        raise ValueError(f"{what}: expected a scalar or {m} values, got shape {arr.shape}")
+    return arr.copy()
+
+
+def reference_tension(method: str, options: dict[str, Any], lo: FloatArray,
+                      hi: FloatArray) -> FloatArray:
+    """The reference tension (N) of an allocator with ``options`` for bounds ``lo``, ``hi``."""
+    ref = options.get("reference")
+    if method == "pinv":
+        return np.zeros_like(lo)
+    if ref is None:
+        return 0.5 * (lo + hi) if method == "nullspace" else np.zeros_like(lo)
+    return per_cable(ref, lo.shape[0], "reference")
+
+
+@numba.njit(cache=True)
+def _batch_kernel(code: int, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+                  ref: FloatArray, tension: FloatArray, status: IntArray,
+                  solve_time: FloatArray, wk: BvlsWork, max_iter: int) -> None:
+    buf = np.zeros(2, np.int64)
+    for k in range(W.shape[0]):
+        t0 = monotonic_ns(buf)
+        status[k] = allocate_compiled(code, W[k], U[k], lo, hi, ref, tension[k], wk, max_iter)
+        solve_time[k] = (monotonic_ns(buf) - t0) * 1e-9
+
+
+def allocate_batch(method: str, W: ArrayLike, U: ArrayLike, tension_min: ArrayLike,
+                   tension_max: ArrayLike, **options: Any) -> BatchResult:
+    """Allocate K wrenches to m cables each.
+
+    Parameters
+    ----------
+    method : str
+        Registry name: ``bvls``, ``nullspace``, ``pinv`` or ``qp``.
+    W : (K, 6, m) array
+        Wrench matrices (see :mod:`cdpr_cli.model.geometry`).
+    U : (K, 6) array
+        Wrenches to produce, N and N m.
+    tension_min, tension_max : float or (m,) array
+        Bounds, N.
+    **options
+        The allocator's options (:mod:`cdpr_cli.allocation.options`), e.g.
+        ``reference=50.0`` or ``solver="osqp"``.
+
+    Returns
+    -------
+    BatchResult
+    """
+    spec = get_allocator(method)
+    opts = spec.options(**options)
+    W = np.ascontiguousarray(W, dtype=np.float64)
+    U = np.ascontiguousarray(U, dtype=np.float64)
+    if W.ndim != 3 or W.shape[1] != 6 or U.shape != (W.shape[0], 6):
+        raise ValueError(f"expected W (K, 6, m) and U (K, 6); got {W.shape} and {U.shape}")
+    K, _, m = W.shape
+    lo = per_cable(tension_min, m, "tension_min")
+    hi = per_cable(tension_max, m, "tension_max")
+    ref = reference_tension(method, opts.model_dump(), lo, hi)
+    tension = np.zeros((K, m))
+    status = np.zeros(K, np.int64)
+    solve_time = np.zeros(K)
+    max_iter = int(getattr(opts, "max_iter", 100))
+    if spec.compiled:
+        code = CODE_PINV if method == "pinv" else spec.code
+        _batch_kernel(code, W, U, lo, hi, ref, tension, status, solve_time, make_bvls_work(m),
+                      max_iter)
+    else:
+        from time import perf_counter_ns
+
+        from cdpr_cli.allocation.qp import QpAllocator
+
+        qp = QpAllocator(m, solver=opts.solver)  # type: ignore[attr-defined]
+        for k in range(K):
+            t0 = perf_counter_ns()
+            status[k] = qp(W[k], U[k], lo, hi, ref, tension[k])
+            solve_time[k] = (perf_counter_ns() - t0) * 1e-9
+    return BatchResult(tension, status, solve_time)

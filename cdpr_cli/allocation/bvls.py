@@ -1,0 +1,360 @@
+"""Bounded-variable least squares with a unique, continuous answer.
+
+Phase 1 is Stark & Parker's BVLS (Computational Statistics 10(2), 1995), in the
+form SciPy uses (``scipy/optimize/_lsq/bvls.py``): start from the clipped
+minimum-norm least-squares point, free variables whose gradient points inward one
+at a time, re-solve least squares on the free set, step back to the first bound
+crossed. It returns *a* minimiser ``tau*`` of ``||W tau - U||`` with
+``min <= tau <= max``.
+
+The optimal wrench ``W tau*`` is unique but when ``U`` is feasible (or the free
+columns are rank-deficient) every tension in ``{tau : W tau = W tau*, bounds}`` is a
+minimiser, and which one phase 1 returns is an accident of its path: tensions
+then jump along a trajectory. Phase 2 therefore projects ``reference`` onto that
+set: ``min ||tau - reference||`` over ``tau* + N lam`` (N an orthonormal null-space
+basis of W) subject to the bounds, by a primal active-set method started at the
+feasible point ``lam = 0``. The result is the unique minimiser nearest
+``reference``, continuous in ``W`` and ``U``.
+
+Tensions in N, wrenches in N and N m.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from cdpr_cli.allocation._linalg import (
+    LsqWork,
+    apply_q,
+    householder_qr,
+    make_lsq_work,
+    minnorm_lstsq,
+)
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+from cdpr_cli.allocation.status import (
+    RESIDUAL_RTOL,
+    STATUS_MAX_ITER,
+    STATUS_OK,
+    STATUS_RESIDUAL,
+    residual_norm,
+)
+
+
+class BvlsWork(NamedTuple):
+    """Scratch space for one problem of m cables (reused across problems)."""
+
+    lsq: LsqWork
+    onb: IntArray  # (m,) -1 at lower bound, +1 at upper, 0 free
+    cols: IntArray  # (m,) free-column indices
+    z: FloatArray  # (m,) least-squares solution on the free set
+    g: FloatArray  # (m,) gradient W^T (W x - U)
+    r: FloatArray  # (6,) residual / right-hand side
+    N: FloatArray  # (m, m) null-space basis (first d columns)
+    Wt: FloatArray  # (m, 6) W^T being factorised
+    Vn: FloatArray  # (m, 6) its reflectors
+    betan: FloatArray
+    permn: IntArray
+    lam: FloatArray  # (m,) null-space coordinates
+    lt: FloatArray  # (m,) target coordinates
+    p: FloatArray  # (m,) step
+    Qw: FloatArray  # (m, m) orthonormalised working-set normals (rows)
+    Lw: FloatArray  # (m, m) their Gram-Schmidt coefficients
+    ws: IntArray  # (m,) working set (constraint ids)
+    mu: FloatArray  # (m,) multipliers
+
+
+def make_bvls_work(m: int) -> BvlsWork:
+    """Scratch space for problems with ``m`` cables (6 wrench rows)."""
+    n = max(m, 6)
+    return BvlsWork(
+        make_lsq_work(n), np.zeros(m, np.int64), np.zeros(m, np.int64), np.zeros(n),
+        np.zeros(m), np.zeros(6), np.zeros((m, m)), np.zeros((m, 6)), np.zeros((m, 6)),
+        np.zeros(6), np.zeros(6, np.int64), np.zeros(m), np.zeros(m), np.zeros(m),
+        np.zeros((m, m)), np.zeros((m, m)), np.zeros(m, np.int64), np.zeros(m),
+    )
+
+
+@numba.njit(cache=True)
+def _solve_free(W: FloatArray, U: FloatArray, x: FloatArray, wk: BvlsWork) -> int:
+    """Least squares on the free columns with the bound ones fixed; ``wk.z`` in free order."""
+    p, m = W.shape
+    nf = 0
+    for r in range(p):
+        wk.r[r] = U[r]
+    for j in range(m):
+        if wk.onb[j] == 0:
+            wk.cols[nf] = j
+            nf += 1
+        else:
+            for r in range(p):
+                wk.r[r] -= W[r, j] * x[j]
+    if nf > 0:
+        minnorm_lstsq(W, wk.cols, nf, wk.r, wk.z, wk.lsq)
+    return nf
+
+
+@numba.njit(cache=True)
+def _gradient(W: FloatArray, U: FloatArray, x: FloatArray, g: FloatArray) -> float:
+    """``g = W^T (W x - U)``; return the cost ``0.5 ||W x - U||^2``."""
+    p, m = W.shape
+    cost = 0.0
+    for j in range(m):
+        g[j] = 0.0
+    for r in range(p):
+        s = -U[r]
+        for j in range(m):
+            s += W[r, j] * x[j]
+        cost += 0.5 * s * s
+        for j in range(m):
+            g[j] += W[r, j] * s
+    return cost
+
+
+@numba.njit(cache=True)
+def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x: FloatArray,
+                wk: BvlsWork, max_iter: int, tol: float) -> int:
+    """Stark-Parker BVLS: write a minimiser of ``||W x - U||`` within bounds into ``x``.
+
+    Returns a status (``STATUS_MAX_ITER`` when the iteration cap was hit).
+    ``tol`` bounds the KKT violation of the gradient (N^2 scale of ``W^T r``).
+    """
+    p, m = W.shape
+    onb = wk.onb
+    # start: clipped minimum-norm least-squares point, then shrink the free set
+    # until the least-squares point on it is within bounds (SciPy's initialisation)
+    for j in range(m):
+        onb[j] = 0
+    while True:
+        nf = _solve_free(W, U, x, wk)
+        if nf == 0:
+            break
+        violated = False
+        for k in range(nf):
+            j = wk.cols[k]
+            zj = wk.z[k]
+            if zj <= lo[j]:
+                x[j] = lo[j]
+                onb[j] = -1
+                violated = True
+            elif zj >= hi[j]:
+                x[j] = hi[j]
+                onb[j] = 1
+                violated = True
+            else:
+                x[j] = zj
+        if not violated:
+            break
+    status = STATUS_OK
+    cost = _gradient(W, U, x, wk.g)
+    for _ in range(max_iter):
+        # KKT: at lower bound g >= 0, at upper g <= 0, free g = 0
+        best = -1
+        bestv = tol
+        for j in range(m):
+            v = onb[j] * wk.g[j]  # > 0: the cost decreases into the box
+            if v > bestv:
+                bestv = v
+                best = j
+        if best < 0:
+            break
+        onb[best] = 0
+        # inner loop: at most m reflections back onto a bound
+        for _inner in range(m + 1):
+            nf = _solve_free(W, U, x, wk)
+            alpha = 2.0
+            hit = -1
+            hit_side = 0
+            for k in range(nf):
+                j = wk.cols[k]
+                zj = wk.z[k]
+                if zj < lo[j]:
+                    a = (lo[j] - x[j]) / (zj - x[j]) if zj != x[j] else 0.0
+                    if a < alpha:
+                        alpha, hit, hit_side = a, j, -1
+                elif zj > hi[j]:
+                    a = (hi[j] - x[j]) / (zj - x[j]) if zj != x[j] else 0.0
+                    if a < alpha:
+                        alpha, hit, hit_side = a, j, 1
+            if hit < 0:
+                for k in range(nf):
+                    x[wk.cols[k]] = wk.z[k]
+                break
+            alpha = max(0.0, min(alpha, 1.0))
+            for k in range(nf):
+                j = wk.cols[k]
+                x[j] += alpha * (wk.z[k] - x[j])
+            onb[hit] = hit_side
+            x[hit] = lo[hit] if hit_side < 0 else hi[hit]
+        new_cost = _gradient(W, U, x, wk.g)
+        # no progress: the gradient that freed the variable was rounding noise
+        # of a degenerate optimum (SciPy's second termination test)
+        if cost - new_cost <= 1e-15 * cost:
+            cost = new_cost
+            break
+        cost = new_cost
+    else:
+        status = STATUS_MAX_ITER
+    for j in range(m):  # rounding in the interpolation may overshoot by an ulp
+        x[j] = min(max(x[j], lo[j]), hi[j])
+    return status
+
+
+@numba.njit(cache=True)
+def null_space(W: FloatArray, wk: BvlsWork) -> int:
+    """Orthonormal null-space basis of W into ``wk.N[:, :d]``; return ``d = m - rank W``."""
+    p, m = W.shape
+    Wt = wk.Wt
+    for j in range(m):
+        for r in range(p):
+            Wt[j, r] = W[r, j]
+    rank = householder_qr(Wt, m, p, wk.Vn, wk.betan, wk.permn, True)
+    d = m - rank
+    col = wk.p
+    for k in range(d):
+        for j in range(m):
+            col[j] = 0.0
+        col[rank + k] = 1.0
+        apply_q(wk.Vn, wk.betan, rank, m, col)
+        for j in range(m):
+            wk.N[j, k] = col[j]
+    return d
+
+
+@numba.njit(cache=True)
+def project_nearest(W: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArray,
+                    x: FloatArray, wk: BvlsWork, max_iter: int) -> int:
+    """Move the feasible ``x`` to the point of ``{x + N lam} within bounds`` nearest ``ref``.
+
+    Primal active-set method on ``min 0.5 ||lam - lt||^2``, ``lt = N^T (ref - x)``,
+    subject to ``lo <= x + N lam <= hi`` (constraint id j: upper bound of cable j,
+    id m + j: lower bound). Returns a status.
+    """
+    m = x.shape[0]
+    d = null_space(W, wk)
+    if d == 0:
+        return STATUS_OK
+    N, lam, lt, p = wk.N, wk.lam, wk.lt, wk.p
+    Qw, Lw, ws, mu = wk.Qw, wk.Lw, wk.ws, wk.mu
+    for k in range(d):
+        lam[k] = 0.0
+        s = 0.0
+        for j in range(m):
+            s += N[j, k] * (ref[j] - x[j])
+        lt[k] = s
+    nws = 0
+    status = STATUS_OK
+    eps = 1e-12 * (1.0 + np.sqrt(np.sum(ref * ref)) + np.sqrt(np.sum(x * x)))
+    done = False
+    for _ in range(max_iter):
+        # orthonormalise the working-set normals (rows a_c = +-N[j, :]) by Gram-Schmidt
+        for i in range(nws):
+            c = ws[i]
+            sgn = 1.0 if c < m else -1.0
+            j = c if c < m else c - m
+            for k in range(d):
+                Qw[i, k] = sgn * N[j, k]
+            for i2 in range(i):
+                s = 0.0
+                for k in range(d):
+                    s += Qw[i2, k] * Qw[i, k]
+                Lw[i, i2] = s
+                for k in range(d):
+                    Qw[i, k] -= s * Qw[i2, k]
+            s = np.sqrt(np.sum(Qw[i, :d] ** 2))
+            Lw[i, i] = s
+            for k in range(d):
+                Qw[i, k] /= s
+        # step p = projection of (lt - lam) onto the null space of the working set
+        pn = 0.0
+        for k in range(d):
+            p[k] = lt[k] - lam[k]
+        for i in range(nws):
+            s = 0.0
+            for k in range(d):
+                s += Qw[i, k] * p[k]
+            mu[i] = s  # Q (lt - lam), reused below when p = 0
+            for k in range(d):
+                p[k] -= s * Qw[i, k]
+        for k in range(d):
+            pn += p[k] * p[k]
+        if np.sqrt(pn) <= eps:
+            # multipliers: A^T mu = lt - lam with A = L Q  =>  L^T mu = Q (lt - lam)
+            for i in range(nws - 1, -1, -1):
+                s = mu[i]
+                for i2 in range(i + 1, nws):
+                    s -= Lw[i2, i] * mu[i2]
+                mu[i] = s / Lw[i, i]
+            drop = -1
+            most = -eps
+            for i in range(nws):
+                if mu[i] < most:
+                    most = mu[i]
+                    drop = i
+            if drop < 0:
+                done = True
+                break
+            for i in range(drop, nws - 1):
+                ws[i] = ws[i + 1]
+            nws -= 1
+            continue
+        # longest step along p up to 1 that keeps every constraint satisfied
+        alpha = 1.0
+        block = -1
+        for j in range(m):
+            ap = 0.0
+            tj = x[j]
+            for k in range(d):
+                ap += N[j, k] * p[k]
+                tj += N[j, k] * lam[k]
+            if ap > 0.0:
+                c = j
+                slack = max(hi[j] - tj, 0.0)
+            elif ap < 0.0:
+                c = m + j
+                slack = max(tj - lo[j], 0.0)
+                ap = -ap
+            else:
+                continue
+            inws = False
+            for i in range(nws):
+                if ws[i] == c:
+                    inws = True
+            if not inws and slack < alpha * ap:
+                alpha = slack / ap
+                block = c
+        for k in range(d):
+            lam[k] += alpha * p[k]
+        if block >= 0 and nws < d:
+            ws[nws] = block
+            nws += 1
+    if not done:
+        status = STATUS_MAX_ITER
+    for j in range(m):
+        t = x[j]
+        for k in range(d):
+            t += N[j, k] * lam[k]
+        x[j] = min(max(t, lo[j]), hi[j])
+    return status
+
+
+@numba.njit(cache=True)
+def bvls_nearest(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+                 ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int) -> int:
+    """Minimiser of ``||W tau - U||`` within bounds nearest ``ref`` into ``out`` (N).
+
+    Returns status bits: ``STATUS_RESIDUAL`` when the residual exceeds
+    ``1e-6 (1 + ||U||)`` (the wrench is out of reach), ``STATUS_MAX_ITER``.
+    """
+    unorm = np.sqrt(np.sum(U * U))
+    status = bvls_phase1(W, U, lo, hi, out, wk, max_iter, 1e-13 * (1.0 + unorm))
+    status |= project_nearest(W, lo, hi, ref, out, wk, max_iter)
+    if residual_norm(W, U, out) > RESIDUAL_RTOL * (1.0 + unorm):
+        status |= STATUS_RESIDUAL
+    return status

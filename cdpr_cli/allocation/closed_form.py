@@ -1,0 +1,58 @@
+"""Closed-form allocators that do not enforce the bounds: ``pinv`` and ``nullspace``.
+
+``pinv``: ``tau = W+ U``, the minimum-norm tension meeting U.
+``nullspace`` (the paper's SMC-NSM baseline, Pott's closed form):
+``tau = tau_ref + W+ (U - W tau_ref)``, the tension meeting U nearest ``tau_ref``
+(mid-range of the bounds by default). Tensions in N.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from cdpr_cli.allocation._linalg import LsqWork, minnorm_lstsq
+from cdpr_cli.allocation.status import (
+    RESIDUAL_RTOL,
+    STATUS_OK,
+    STATUS_OUT_OF_BOUNDS,
+    STATUS_RESIDUAL,
+    residual_norm,
+)
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+@numba.njit(cache=True)
+def bound_and_residual_status(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+                              tau: FloatArray) -> int:
+    """Status bits of a tension that was computed without the bounds."""
+    status = STATUS_OK
+    for j in range(tau.shape[0]):
+        if tau[j] < lo[j] or tau[j] > hi[j]:
+            status |= STATUS_OUT_OF_BOUNDS
+            break
+    if residual_norm(W, U, tau) > RESIDUAL_RTOL * (1.0 + np.sqrt(np.sum(U * U))):
+        status |= STATUS_RESIDUAL
+    return status
+
+
+@numba.njit(cache=True)
+def nullspace_into(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+                   ref: FloatArray, out: FloatArray, cols: IntArray, rhs: FloatArray,
+                   wk: LsqWork) -> int:
+    """``out = ref + W+ (U - W ref)``; ``cols`` (m,) and ``rhs`` (6,) are scratch."""
+    p, m = W.shape
+    for r in range(p):
+        s = U[r]
+        for j in range(m):
+            s -= W[r, j] * ref[j]
+        rhs[r] = s
+    for j in range(m):
+        cols[j] = j
+    minnorm_lstsq(W, cols, m, rhs, out, wk)
+    for j in range(m):
+        out[j] += ref[j]
+    return bound_and_residual_status(W, U, lo, hi, out)

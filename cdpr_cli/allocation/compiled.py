@@ -1,0 +1,28 @@
+"""Dispatch of the compiled allocators by registry code (used inside numba kernels)."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from cdpr_cli.allocation.bvls import BvlsWork, bvls_nearest
+from cdpr_cli.allocation.closed_form import nullspace_into
+
+FloatArray = NDArray[np.float64]
+
+CODE_BVLS = 0
+CODE_NULLSPACE = 1
+CODE_PINV = 2  # nullspace with reference 0
+
+
+@numba.njit(cache=True)
+def allocate_compiled(code: int, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+                      ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int) -> int:
+    """Solve one allocation problem with the allocator ``code``; tensions (N) into ``out``.
+
+    ``ref`` is the reference tension of bvls/nullspace (zeros for pinv). Returns status bits.
+    """
+    if code == CODE_BVLS:
+        return bvls_nearest(W, U, lo, hi, ref, out, wk, max_iter)
+    return nullspace_into(W, U, lo, hi, ref, out, wk.cols, wk.r, wk.lsq)

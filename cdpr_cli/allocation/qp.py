@@ -1,0 +1,80 @@
+"""``qp`` allocator: ``min ||tau - reference||^2`` s.t. ``W tau = U``, ``min <= tau <= max``.
+
+Solved through qpsolvers (DAQP by default). This is the slow path: one Python call
+per problem (~15 µs for DAQP, ~0.5-1 ms for OSQP). When the equality cannot be
+met within the bounds, or the solver fails, it falls back to the bounded
+least-squares answer of :mod:`cdpr_cli.allocation.bvls` and the status says so;
+it never raises for a numerical reason.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cdpr_cli.allocation.bvls import BvlsWork, bvls_nearest
+from cdpr_cli.allocation.closed_form import bound_and_residual_status
+from cdpr_cli.allocation.status import STATUS_SOLVER_FAILED
+from cdpr_cli.errors import UnknownNameError
+
+FloatArray = NDArray[np.float64]
+
+# first-order solvers stop at 1e-3 by default, far from an equality constraint
+_TIGHT: dict[str, dict[str, Any]] = {
+    "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polish": True, "max_iter": 200_000},
+    "scs": {"eps_abs": 1e-10, "eps_rel": 1e-10},
+}
+
+
+def check_solver(solver: str) -> None:
+    """Raise UnknownNameError unless ``solver`` is an installed qpsolvers backend."""
+    import qpsolvers
+
+    if solver not in qpsolvers.available_solvers:
+        raise UnknownNameError("QP solver", solver, qpsolvers.available_solvers)
+
+
+class QpAllocator:
+    """Callable QP allocator with its scratch space; one instance per run.
+
+    Parameters
+    ----------
+    m : int
+        Number of cables.
+    solver : str
+        qpsolvers backend name.
+    max_iter : int
+        Iteration cap of the fallback BVLS.
+    """
+
+    def __init__(self, m: int, solver: str = "daqp", max_iter: int = 100) -> None:
+        from cdpr_cli.allocation.bvls import make_bvls_work
+
+        check_solver(solver)
+        self.solver = solver
+        self.P = np.eye(m)
+        self.work: BvlsWork = make_bvls_work(m)
+        self.max_iter = max_iter
+        self.kwargs = _TIGHT.get(solver, {})
+
+    def __call__(self, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+                 ref: FloatArray, out: FloatArray) -> int:
+        """Tensions (N) into ``out``; return status bits."""
+        import qpsolvers
+
+        failed = 0
+        try:
+            x = qpsolvers.solve_qp(self.P, -ref, A=W, b=U, lb=lo, ub=hi, solver=self.solver,
+                                   **self.kwargs)
+        except Exception:  # a backend's internal failure is a failed step, not a crash
+            x, failed = None, STATUS_SOLVER_FAILED
+        if x is not None and np.all(np.isfinite(x)):
+            out[:] = np.clip(x, lo, hi)
+            return int(bound_and_residual_status(W, U, lo, hi, out))
+        if x is not None:
+            failed = STATUS_SOLVER_FAILED
+        # None means "infeasible": the bounded least-squares answer, whose own
+        # residual test marks the step
+        return int(bvls_nearest(W, U, lo, hi, ref, out, self.work, self.max_iter)) | failed

@@ -1,0 +1,477 @@
+"""Read a ``cdpr-results`` HDF5 file back into memory.
+
+The layout is the one of issue 2 ("The results file") plus the root attributes
+and metrics the writer adds (``name``, ``allocator``, ``dt``, ``n_samples``,
+``n_planned``, ``metrics/*``). Anything that is not such a file, or only part of
+one, is refused with a :class:`~cdpr_cli.errors.ResultsFileError` saying why.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cdpr_cli.errors import CdprError, ResultsFileError
+
+FORMAT = "cdpr-results"
+"""Value of the root attribute ``format`` of every results file."""
+
+SUPPORTED_FORMAT_VERSION = 1
+"""Newest ``format_version`` this reader understands."""
+
+STATUSES = ("complete", "diverged", "interrupted")
+"""Values of the root attribute ``status``."""
+
+DOF_NAMES = ("x", "y", "z", "phi_x", "phi_y", "phi_z")
+"""Names of the six pose components, in file order."""
+
+DOF_UNITS = ("m", "m", "m", "rad", "rad", "rad")
+"""Units of the six pose components."""
+
+SERIES_6 = (
+    "state/pose",
+    "state/velocity",
+    "measured/pose",
+    "measured/velocity",
+    "reference/pose",
+    "reference/velocity",
+    "reference/acceleration",
+    "control/sliding_surface",
+    "control/wrench",
+    "disturbance/wrench",
+)
+"""Per-sample datasets of shape (N, 6)."""
+
+SERIES_M = ("tension/requested", "tension/applied")
+"""Per-sample datasets of shape (N, m), m the number of cables."""
+
+SERIES_1 = ("allocation/residual", "allocation/feasible", "allocation/solve_time")
+"""Per-sample datasets of shape (N,)."""
+
+ROBOT = (
+    "robot/base_points",
+    "robot/platform_points",
+    "robot/mass",
+    "robot/inertia",
+    "robot/tension_min",
+    "robot/tension_max",
+    "robot/gravity",
+)
+"""Datasets describing the robot."""
+
+REQUIRED_METRICS = ("metrics/rmse", "metrics/me")
+"""Metrics every results file has (issue 2)."""
+
+OPTIONAL_METRICS = (
+    "metrics/bound_violations",
+    "metrics/infeasible_steps",
+    "metrics/residual_violations",
+    "metrics/max_tension_step",
+    "metrics/solve_time_median",
+    "metrics/solve_time_p99",
+)
+"""Metrics the writer adds; ``None`` in :attr:`RunResults.metrics` when absent."""
+
+
+@dataclass(frozen=True, eq=False)
+class RunResults:
+    """One run, loaded from its results file.
+
+    Attributes
+    ----------
+    path : Path
+        The file it was read from.
+    attrs : Mapping[str, Any]
+        Root attributes (``format``, ``status``, ``seed``, ``name``, ``allocator``,
+        ``dt``, ...), strings decoded, numpy scalars turned into Python numbers.
+    time : ndarray, shape (N,)
+        Sample times t_k (s).
+    series : Mapping[str, ndarray]
+        Every per-sample dataset keyed by its HDF5 path, e.g. ``"state/pose"``
+        (N, 6), ``"tension/applied"`` (N, m), ``"allocation/solve_time"`` (N,) in s.
+    robot : Mapping[str, ndarray]
+        The ``robot/*`` datasets keyed by their HDF5 path (m, kg, kg m^2, N, m/s^2).
+    metrics : Mapping[str, Any]
+        ``"rmse"`` and ``"me"`` (ndarray, shape (6,), m and rad) and the scalar
+        metrics without their ``metrics/`` prefix; a metric missing from the file
+        is ``None``.
+    units : Mapping[str, str]
+        The ``units`` attribute of every dataset, keyed by HDF5 path.
+    scenario_text : str
+        The scenario YAML as given to ``cdpr run``.
+    scenario_resolved : Mapping[str, Any]
+        The validated scenario with defaults filled (parsed JSON).
+    """
+
+    path: Path
+    attrs: Mapping[str, Any]
+    time: NDArray[np.float64]
+    series: Mapping[str, NDArray[Any]]
+    robot: Mapping[str, NDArray[np.float64]]
+    metrics: Mapping[str, Any]
+    units: Mapping[str, str]
+    scenario_text: str = ""
+    scenario_resolved: Mapping[str, Any] = field(default_factory=dict)
+
+    # -- identity -----------------------------------------------------------------
+    @property
+    def name(self) -> str:
+        """Scenario name (root attribute ``name``)."""
+        return str(self.attrs["name"])
+
+    @property
+    def allocator(self) -> str:
+        """Allocation method of the run, e.g. ``"bvls"``."""
+        return str(self.attrs["allocator"])
+
+    @property
+    def label(self) -> str:
+        """Short name of the run for tables and legends, ``"<scenario>/<allocator>"``."""
+        return f"{self.name}/{self.allocator}"
+
+    @property
+    def status(self) -> str:
+        """``"complete"``, ``"diverged"`` or ``"interrupted"``."""
+        return str(self.attrs["status"])
+
+    @property
+    def complete(self) -> bool:
+        """Whether the run went to its planned end."""
+        return self.status == "complete"
+
+    @property
+    def seed(self) -> int:
+        """Seed of the run's random generators."""
+        return int(self.attrs.get("seed", 0))
+
+    # -- time base ----------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        """Control period (s)."""
+        return float(self.attrs["dt"])
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples stored."""
+        return int(self.time.shape[0])
+
+    @property
+    def n_planned(self) -> int:
+        """Number of samples the run would have had, had it completed."""
+        return int(self.attrs["n_planned"])
+
+    @property
+    def duration(self) -> float:
+        """Time span of the stored samples, t_{N-1} - t_0 (s)."""
+        return float(self.time[-1] - self.time[0]) if self.n_samples else 0.0
+
+    @property
+    def planned_duration(self) -> float:
+        """Time span the run would have covered, (n_planned - 1) dt (s)."""
+        return (self.n_planned - 1) * self.dt
+
+    # -- series -------------------------------------------------------------------
+    def __getitem__(self, name: str) -> NDArray[Any]:
+        """The per-sample dataset ``name`` (e.g. ``"tension/applied"``)."""
+        return self.series[name]
+
+    @property
+    def pose(self) -> NDArray[np.float64]:
+        """True pose X (N, 6): m and rad."""
+        return self.series["state/pose"]
+
+    @property
+    def reference_pose(self) -> NDArray[np.float64]:
+        """Reference pose X_d (N, 6): m and rad."""
+        return self.series["reference/pose"]
+
+    @property
+    def error(self) -> NDArray[np.float64]:
+        """Tracking error e = X - X_d (N, 6): m and rad (the paper's eq. 9)."""
+        return self.pose - self.reference_pose
+
+    @property
+    def n_cables(self) -> int:
+        """Number of cables m."""
+        return int(self.series["tension/applied"].shape[1])
+
+    @property
+    def tension_min(self) -> NDArray[np.float64]:
+        """Lower tension bound of each cable (m,), N."""
+        return np.broadcast_to(self.robot["robot/tension_min"], (self.n_cables,))
+
+    @property
+    def tension_max(self) -> NDArray[np.float64]:
+        """Upper tension bound of each cable (m,), N."""
+        return np.broadcast_to(self.robot["robot/tension_max"], (self.n_cables,))
+
+    def to_pandas(self) -> Any:
+        """All series as a pandas DataFrame indexed by time.
+
+        Columns are those of :func:`cdpr_cli.io.export.columns` (``x``, ``x_ref``,
+        ``tau_1``, ...); their units are in ``df.attrs["units"]`` and the root
+        attributes in ``df.attrs["run"]``.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per sample; index ``t`` in s.
+
+        Raises
+        ------
+        CdprError
+            If pandas is not installed.
+        """
+        try:
+            import pandas as pd
+        except ImportError:
+            raise CdprError(
+                "pandas is not installed; install it with `pip install pandas` "
+                "(or `pip install cdpr[pandas]`)"
+            ) from None
+        from cdpr_cli.io.export import columns
+
+        cols = columns(self)
+        frame = pd.DataFrame({c.name: c.values for c in cols[1:]}, index=cols[0].values)
+        frame.index.name = cols[0].name
+        frame.attrs["units"] = {c.name: c.unit for c in cols}
+        frame.attrs["run"] = dict(self.attrs)
+        return frame
+
+    def __repr__(self) -> str:
+        return (
+            f"RunResults({self.label!r}, status={self.status!r}, "
+            f"n_samples={self.n_samples}, path={str(self.path)!r})"
+        )
+
+
+# ---------------------------------------------------------------------------------
+def _py(value: Any) -> Any:
+    """Decode bytes and turn numpy scalars/arrays into plain Python values."""
+    if isinstance(value, bytes):
+        return value.decode("utf-8", errors="replace")
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind in "SO":
+            return [_py(v) for v in value.tolist()]
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def read_results(path: str | Path) -> RunResults:
+    """Load a ``cdpr-results`` HDF5 file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file, as written by ``cdpr run``.
+
+    Returns
+    -------
+    RunResults
+        Everything in the file, in memory (the file is closed on return).
+
+    Raises
+    ------
+    ResultsFileError
+        If the file does not exist, is not HDF5, is not a ``cdpr-results`` file, has
+        a newer ``format_version``, or lacks datasets / has datasets whose sample
+        counts disagree (a partial file). The reason names what is wrong.
+    """
+    import h5py
+
+    p = Path(path)
+    shown = str(path)
+    if not p.exists():
+        raise ResultsFileError(shown, "no such file")
+    if p.is_dir():
+        raise ResultsFileError(shown, "is a directory, not a results file")
+    try:
+        handle = h5py.File(p, "r")
+    except OSError as exc:
+        detail = str(exc)
+        if "signature" in detail:
+            reason = "not an HDF5 file (is it a cdpr results file?)"
+        elif "truncated" in detail or "eof" in detail.lower():
+            reason = "truncated HDF5 file (the run that wrote it was killed?)"
+        else:
+            reason = f"cannot be read as HDF5: {detail}"
+        raise ResultsFileError(shown, reason) from None
+    try:
+        with handle as f:
+            return _read(f, p, shown)
+    except ResultsFileError:
+        raise
+    except (OSError, KeyError, ValueError, TypeError) as exc:
+        raise ResultsFileError(shown, f"damaged results file: {exc}") from None
+
+
+def _read(f: Any, p: Path, shown: str) -> RunResults:
+    import h5py
+
+    attrs = {k: _py(v) for k, v in f.attrs.items()}
+    fmt = attrs.get("format")
+    if fmt != FORMAT:
+        what = "no 'format' attribute" if fmt is None else f"format is {fmt!r}"
+        raise ResultsFileError(shown, f"not a {FORMAT} file ({what})")
+    version = attrs.get("format_version")
+    if not isinstance(version, int) or isinstance(version, bool):
+        raise ResultsFileError(shown, f"bad format_version {version!r}")
+    if version > SUPPORTED_FORMAT_VERSION:
+        raise ResultsFileError(
+            shown,
+            f"format_version {version} is newer than this cdpr reads "
+            f"({SUPPORTED_FORMAT_VERSION}); upgrade cdpr",
+        )
+    status = attrs.get("status")
+    if status not in STATUSES:
+        raise ResultsFileError(
+            shown, f"status is {status!r}, expected one of {', '.join(STATUSES)}"
+        )
+
+    def dataset(name: str) -> Any:
+        obj = f.get(name)
+        if not isinstance(obj, h5py.Dataset):
+            raise ResultsFileError(shown, f"partial results file: dataset {name!r} is missing")
+        return obj
+
+    required = ("time", *SERIES_6, *SERIES_M, *SERIES_1, *ROBOT, *REQUIRED_METRICS)
+    missing = [n for n in required if not isinstance(f.get(n), h5py.Dataset)]
+    if missing:
+        shown_missing = ", ".join(missing[:6]) + (", ..." if len(missing) > 6 else "")
+        raise ResultsFileError(
+            shown, f"partial results file: {len(missing)} dataset(s) missing: {shown_missing}"
+        )
+
+    units: dict[str, str] = {}
+
+    def load(name: str) -> NDArray[Any]:
+        ds = dataset(name)
+        unit = ds.attrs.get("units")
+        if unit is not None:
+            units[name] = str(_py(unit))
+        return np.asarray(ds[()])
+
+    time = load("time").astype(np.float64)
+    if time.ndim != 1:
+        raise ResultsFileError(shown, f"dataset 'time' has shape {time.shape}, expected (N,)")
+    n = time.shape[0]
+    if n == 0:
+        raise ResultsFileError(shown, "the file holds no samples")
+    if not np.all(np.isfinite(time)) or (n > 1 and np.any(np.diff(time) <= 0)):
+        raise ResultsFileError(shown, "dataset 'time' is not finite and strictly increasing")
+    stored = attrs.get("n_samples")
+    if stored is not None and int(stored) != n:
+        raise ResultsFileError(
+            shown, f"partial results file: n_samples is {stored} but 'time' holds {n} samples"
+        )
+
+    series: dict[str, NDArray[Any]] = {}
+    n_cables: int | None = None
+    for name in (*SERIES_6, *SERIES_M, *SERIES_1):
+        arr = load(name)
+        if name in SERIES_6:
+            expected: tuple[int, ...] = (n, 6)
+        elif name in SERIES_M:
+            if arr.ndim != 2:
+                raise ResultsFileError(
+                    shown, f"dataset {name!r} has shape {arr.shape}, expected (N, m)"
+                )
+            n_cables = arr.shape[1] if n_cables is None else n_cables
+            expected = (n, n_cables)
+        else:
+            expected = (n,)
+        if arr.shape != expected:
+            if arr.ndim >= 1 and arr.shape[0] != n and arr.shape[1:] == expected[1:]:
+                reason = (
+                    f"partial results file: dataset {name!r} holds {arr.shape[0]} samples, "
+                    f"'time' holds {n}"
+                )
+            else:
+                reason = f"dataset {name!r} has shape {arr.shape}, expected {expected}"
+            raise ResultsFileError(shown, reason)
+        if name == "allocation/feasible":
+            series[name] = arr.astype(bool)
+        else:
+            series[name] = arr.astype(np.float64)
+
+    robot = {name: load(name).astype(np.float64) for name in ROBOT}
+    assert n_cables is not None
+    for name in ("robot/tension_min", "robot/tension_max"):
+        if robot[name].shape not in ((), (1,), (n_cables,)):
+            raise ResultsFileError(
+                shown, f"dataset {name!r} has shape {robot[name].shape}, expected ({n_cables},)"
+            )
+
+    metrics: dict[str, Any] = {}
+    for name in REQUIRED_METRICS:
+        arr = load(name).astype(np.float64)
+        if arr.shape != (6,):
+            raise ResultsFileError(shown, f"dataset {name!r} has shape {arr.shape}, expected (6,)")
+        metrics[name.split("/", 1)[1]] = arr
+    for name in OPTIONAL_METRICS:
+        key = name.split("/", 1)[1]
+        if isinstance(f.get(name), h5py.Dataset):
+            value = _py(load(name))
+            metrics[key] = value
+        else:
+            metrics[key] = None
+
+    def text(name: str) -> str:
+        ds = f.get(name)
+        if not isinstance(ds, h5py.Dataset):
+            return ""
+        value = _py(ds[()])
+        if isinstance(value, list):  # a 1-element array of strings
+            value = "".join(str(v) for v in value)
+        return str(value)
+
+    scenario_text = text("scenario")
+    resolved: dict[str, Any] = {}
+    raw = text("scenario_resolved")
+    if raw:
+        try:
+            loaded = json.loads(raw)
+        except json.JSONDecodeError as exc:
+            raise ResultsFileError(shown, f"dataset 'scenario_resolved' is not JSON: {exc}") from None
+        resolved = loaded if isinstance(loaded, dict) else {}
+
+    # Attributes the writer adds; fall back on what the file says otherwise.
+    if "name" not in attrs:
+        attrs["name"] = str(resolved.get("name", p.stem))
+    if "allocator" not in attrs:
+        alloc = resolved.get("allocator")
+        attrs["allocator"] = str(alloc.get("method", "?")) if isinstance(alloc, dict) else "?"
+    if "dt" not in attrs:
+        sim = resolved.get("simulation")
+        if isinstance(sim, dict) and "dt" in sim:
+            attrs["dt"] = float(sim["dt"])
+        elif n > 1:
+            attrs["dt"] = float(np.median(np.diff(time)))
+        else:
+            raise ResultsFileError(shown, "no 'dt' attribute and a single sample")
+    attrs.setdefault("n_samples", n)
+    attrs.setdefault("n_planned", n)
+    if int(attrs["n_planned"]) < n:
+        raise ResultsFileError(
+            shown, f"n_planned ({attrs['n_planned']}) is smaller than the samples stored ({n})"
+        )
+
+    return RunResults(
+        path=p,
+        attrs=attrs,
+        time=time,
+        series=series,
+        robot=robot,
+        metrics=metrics,
+        units=units,
+        scenario_text=scenario_text,
+        scenario_resolved=resolved,
+    )

@@ -1,0 +1,1 @@
+"""Scenario files: pydantic models (:mod:`.models`), YAML loader with positions (:mod:`.loader`)."""

@@ -1,0 +1,883 @@
+"""Pydantic models of a scenario file (schema version 1).
+
+Every model forbids unknown keys and is frozen. Units are SI (m, kg, s, N, N m),
+angles are radians, and every number must be finite. Cross-field rules (tension
+bounds per cable, zero-length cables at the initial pose, circles that start on
+the path) are model validators; each problem they find carries its own dotted
+path, see :func:`problems_of`.
+
+Only ``math`` is used here, never numpy: ``cdpr validate`` must stay fast.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+from typing import Annotated, Any, Literal, NoReturn
+
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Discriminator,
+    Field,
+    FiniteFloat,
+    Strict,
+    Tag,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from cdpr_cli.allocation.options import _Options
+from cdpr_cli.allocation.registry import allocator_names, get_allocator
+from cdpr_cli.errors import UnknownNameError
+
+__all__ = [
+    "SEMANTIC_ERROR",
+    "AllocatorConfig",
+    "Box",
+    "Cable",
+    "CircleSegment",
+    "ConstantDisturbance",
+    "Disturbance",
+    "HoldSegment",
+    "Initial",
+    "LineSegment",
+    "Noise",
+    "Platform",
+    "Problem",
+    "RandomDisturbance",
+    "Robot",
+    "Scenario",
+    "Segment",
+    "Simulation",
+    "SineDisturbance",
+    "SmcController",
+    "StepDisturbance",
+    "Tension",
+    "Vec3",
+    "Vec6",
+    "WorkspaceSpec",
+    "allocator_problems",
+    "cable_problems",
+    "cross_problems",
+    "problems_of",
+    "rotation_matrix",
+    "trajectory_problems",
+]
+
+SEMANTIC_ERROR = "cdpr_semantic"
+"""Pydantic error type of a cross-field check; its ``ctx["problems"]`` lists them all."""
+
+ZERO_LENGTH_TOL = 1e-9
+"""A cable shorter than this (m) at the initial pose has an undefined direction u_i."""
+
+ON_CIRCLE_TOL = 1e-9
+"""How far (m) the path may be from a circle segment's circle where that segment starts."""
+
+Loc = tuple[str | int, ...]
+Problem = tuple[Loc, str]
+"""One cross-field problem: location relative to the validated model, and message."""
+
+
+# --- scalar and vector types -------------------------------------------------------------------
+
+
+def _number(value: Any) -> Any:
+    """Refuse strings and booleans where a number is expected (pydantic would coerce them)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise PydanticCustomError(
+            "number_type", "must be a number, got {got}", {"got": _describe(value)}
+        )
+    return value
+
+
+def _describe(value: Any) -> str:
+    """Short description of a wrong value for messages: ``'abc' (a string)``."""
+    kinds = {str: "a string", bool: "a boolean", list: "a list", dict: "a mapping",
+             type(None): "nothing (null)"}
+    kind = kinds.get(type(value), type(value).__name__)
+    text = repr(value)
+    if len(text) > 40:
+        text = text[:37] + "..."
+    return f"{text} ({kind})" if not isinstance(value, list | dict) else kind
+
+
+Float = Annotated[FiniteFloat, BeforeValidator(_number)]
+"""A finite real number; ints are accepted, strings and booleans are not."""
+PosFloat = Annotated[Float, Field(gt=0)]
+NonNegFloat = Annotated[Float, Field(ge=0)]
+Int = Annotated[int, Strict()]
+
+
+def _of_length(n: int) -> Any:
+    """Before-validator: a list (or tuple) of exactly ``n`` items, with a readable message."""
+
+    def check(value: Any) -> Any:
+        if not isinstance(value, list | tuple):
+            raise PydanticCustomError(
+                "vector_type", "must be a list of {n} numbers, got {got}",
+                {"n": n, "got": _describe(value)},
+            )
+        if len(value) != n:
+            raise PydanticCustomError(
+                "vector_length", "must have {n} values, got {got}", {"n": n, "got": len(value)}
+            )
+        return value
+
+    return BeforeValidator(check)
+
+
+Vec3 = Annotated[tuple[Float, Float, Float], _of_length(3)]
+"""Three finite numbers, e.g. a point in m; YAML ``[x, y, z]``."""
+Vec6 = Annotated[tuple[Float, Float, Float, Float, Float, Float], _of_length(6)]
+"""Six finite numbers, e.g. a pose ``[x, y, z, phi_x, phi_y, phi_z]`` (m, rad) or a wrench."""
+PosVec3 = Annotated[tuple[PosFloat, PosFloat, PosFloat], _of_length(3)]
+PosVec6 = Annotated[
+    tuple[PosFloat, PosFloat, PosFloat, PosFloat, PosFloat, PosFloat], _of_length(6)
+]
+NonNegVec6 = Annotated[
+    tuple[NonNegFloat, NonNegFloat, NonNegFloat, NonNegFloat, NonNegFloat, NonNegFloat],
+    _of_length(6),
+]
+Mat3 = Annotated[tuple[Vec3, Vec3, Vec3], _of_length(3)]
+ZERO6: tuple[float, float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def _raise_problems(problems: Sequence[Problem]) -> NoReturn:
+    """Raise one pydantic error carrying several located problems (the loader splits them)."""
+    summary = "; ".join(
+        (".".join(str(p) for p in loc) + ": " if loc else "") + msg for loc, msg in problems
+    )
+    raise PydanticCustomError(SEMANTIC_ERROR, "{summary}", {"summary": summary,
+                                                           "problems": list(problems)})
+
+
+def _fmt(values: Sequence[float]) -> str:
+    """Format a point for messages: ``(1, 1, 2)``, 6 significant digits."""
+    return "(" + ", ".join(f"{v:.6g}" for v in values) + ")"
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+# --- robot -------------------------------------------------------------------------------------
+
+
+class Box(_Model):
+    """An axis-aligned box, m.
+
+    Attributes
+    ----------
+    min, max : Vec3
+        Opposite corners, ``min < max`` componentwise.
+    """
+
+    min: Vec3
+    max: Vec3
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Box:
+        if not all(a < b for a, b in zip(self.min, self.max, strict=True)):
+            raise PydanticCustomError(
+                "box_order", "box min {lo} must be below max {hi} in every coordinate",
+                {"lo": _fmt(self.min), "hi": _fmt(self.max)},
+            )
+        return self
+
+
+def _inertia_shape(value: Any) -> str:
+    """Discriminate ``[Txx, Tyy, Tzz]`` from a 3x3 list without double error messages."""
+    if isinstance(value, list | tuple) and value and isinstance(value[0], list | tuple):
+        return "matrix"
+    return "diagonal"
+
+
+class Platform(_Model):
+    """The moving platform, a rigid body.
+
+    Attributes
+    ----------
+    mass : float
+        Mass m, kg, > 0.
+    size : Vec3 or None
+        Box edges ``[p, q, r]`` (m) along the platform axes; gives the inertia of eq. (7).
+    inertia : Vec3, 3x3 nested tuple or None
+        Inertia about the centre in the platform frame, kg m^2: the diagonal
+        ``[Txx, Tyy, Tzz]`` or a full symmetric positive-definite matrix.
+        Exactly one of ``size`` and ``inertia`` is given.
+    """
+
+    mass: PosFloat
+    size: PosVec3 | None = None
+    inertia: (
+        Annotated[
+            Annotated[PosVec3, Tag("diagonal")] | Annotated[Mat3, Tag("matrix")],
+            Discriminator(_inertia_shape),
+        ]
+        | None
+    ) = None
+
+    @model_validator(mode="after")
+    def _one_of(self) -> Platform:
+        if (self.size is None) == (self.inertia is None):
+            raise PydanticCustomError(
+                "platform_inertia", "give exactly one of `size` (box p, q, r in m) and `inertia`"
+            )
+        matrix = self._matrix()
+        if matrix is not None:
+            _check_spd(matrix)
+        return self
+
+    def _matrix(self) -> tuple[Vec3, Vec3, Vec3] | None:
+        """The full inertia matrix when one was given, else None."""
+        i = self.inertia
+        if i is not None and isinstance(i[0], tuple):
+            return (i[0], i[1], i[2])
+        return None
+
+    def inertia_matrix(self) -> list[list[float]]:
+        """Inertia tensor about the centre, platform frame, kg m^2 (3x3 nested lists).
+
+        From ``size`` it is the solid box of eq. (7): ``Txx = m/12 (q^2 + r^2)``,
+        ``Tyy = m/12 (p^2 + r^2)``, ``Tzz = m/12 (p^2 + q^2)``.
+        """
+        diag: list[float]
+        if self.size is not None:
+            p, q, r = self.size
+            k = self.mass / 12.0
+            diag = [k * (q * q + r * r), k * (p * p + r * r), k * (p * p + q * q)]
+        else:
+            matrix = self._matrix()
+            if matrix is not None:
+                return [[float(v) for v in row] for row in matrix]
+            diag = [float(v) for v in self.inertia or ()]  # type: ignore[arg-type]
+        return [[diag[i] if i == j else 0.0 for j in range(3)] for i in range(3)]
+
+
+def _check_spd(m: tuple[Vec3, Vec3, Vec3]) -> None:
+    """Raise unless ``m`` is symmetric positive definite (Sylvester's criterion)."""
+    scale = max(abs(v) for row in m for v in row) or 1.0
+    if any(abs(m[i][j] - m[j][i]) > 1e-12 * scale for i in range(3) for j in range(i)):
+        raise PydanticCustomError("inertia_matrix", "inertia matrix must be symmetric")
+    d1 = m[0][0]
+    d2 = m[0][0] * m[1][1] - m[0][1] * m[1][0]
+    d3 = (
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    )
+    if not (d1 > 0 and d2 > 0 and d3 > 0):
+        raise PydanticCustomError("inertia_matrix", "inertia matrix must be positive definite")
+
+
+class Cable(_Model):
+    """One cable.
+
+    Attributes
+    ----------
+    base : Vec3
+        Exit point ``C_i`` on the frame, world frame, m.
+    platform : Vec3
+        Attachment point ``D_i,s`` on the platform, platform frame, m.
+    """
+
+    base: Vec3
+    platform: Vec3
+
+
+def _tension_shape(value: Any) -> str:
+    return "list" if isinstance(value, list | tuple) else "scalar"
+
+
+TensionValue = Annotated[
+    Annotated[Float, Tag("scalar")] | Annotated[list[Float], Tag("list")],
+    Discriminator(_tension_shape),
+]
+
+
+class Tension(_Model):
+    """Cable tension bounds, N.
+
+    Attributes
+    ----------
+    min, max : float or list of float
+        One value for every cable, or one value per cable; ``min < max`` per cable.
+    """
+
+    min: TensionValue
+    max: TensionValue
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Tension:
+        # Per-cable lists are checked in Robot, which knows the number of cables.
+        if isinstance(self.min, float) and isinstance(self.max, float) and self.min >= self.max:
+            raise PydanticCustomError(
+                "tension_order", "tension min ({lo} N) must be below max ({hi} N)",
+                {"lo": self.min, "hi": self.max},
+            )
+        return self
+
+    def bounds(self, n_cables: int) -> tuple[list[float], list[float]]:
+        """Per-cable ``(min, max)`` lists of length ``n_cables``, N."""
+
+        def expand(v: float | list[float]) -> list[float]:
+            return list(v) if isinstance(v, list) else [float(v)] * n_cables
+
+        return expand(self.min), expand(self.max)
+
+
+def _frame_box(value: Any) -> Any:
+    """``[m, n, k]`` is the paper's box ``[0, m] x [0, n] x [0, k]`` (origin at C4)."""
+    if isinstance(value, list | tuple):
+        return {"min": [0.0, 0.0, 0.0], "max": value}
+    return value
+
+
+class Robot(_Model):
+    """Geometry and limits of the robot.
+
+    Attributes
+    ----------
+    frame : Box or None
+        Workspace box (m); the run stops as ``diverged`` when the platform centre leaves it.
+        YAML also accepts ``[m, n, k]`` for ``[0, m] x [0, n] x [0, k]``.
+    platform : Platform
+    cables : list of Cable
+        At least 6 (six degrees of freedom).
+    tension : Tension
+    """
+
+    frame: Annotated[Box | None, BeforeValidator(_frame_box)] = None
+    platform: Platform
+    cables: list[Cable]
+    tension: Tension
+
+    @field_validator("cables")
+    @classmethod
+    def _enough(cls, cables: list[Cable]) -> list[Cable]:
+        if len(cables) < 6:
+            raise PydanticCustomError(
+                "too_few_cables",
+                "a 6-DOF platform needs at least 6 cables, got {n}", {"n": len(cables)},
+            )
+        return cables
+
+    @model_validator(mode="after")
+    def _per_cable(self) -> Robot:
+        n = len(self.cables)
+        problems: list[Problem] = []
+        for key in ("min", "max"):
+            value = getattr(self.tension, key)
+            if isinstance(value, list) and len(value) != n:
+                problems.append(((("tension", key)),
+                                 f"must have one value per cable ({n}), got {len(value)}"))
+        if not problems:
+            lo, hi = self.tension.bounds(n)
+            for i, (a, b) in enumerate(zip(lo, hi, strict=True)):
+                if a >= b:
+                    problems.append((("tension",),
+                                     f"cable {i}: tension min ({a:g} N) must be below max "
+                                     f"({b:g} N)"))
+        if problems:
+            _raise_problems(problems)
+        return self
+
+    @property
+    def n_cables(self) -> int:
+        """Number of cables m."""
+        return len(self.cables)
+
+
+# --- initial state and trajectory --------------------------------------------------------------
+
+
+class Initial(_Model):
+    """Initial state of the platform.
+
+    Attributes
+    ----------
+    pose : Vec6
+        ``[x, y, z, phi_x, phi_y, phi_z]``, m and rad.
+    velocity : Vec6
+        Time derivative of the pose, m/s and rad/s; default zeros.
+    """
+
+    pose: Vec6
+    velocity: Vec6 = ZERO6
+
+
+def _three_or_six(value: tuple[float, ...]) -> tuple[float, ...]:
+    if len(value) not in (3, 6):
+        raise PydanticCustomError(
+            "target_length",
+            "must have 3 values (position; orientation held) or 6 (full pose), got {n}",
+            {"n": len(value)},
+        )
+    return value
+
+
+def _list_only(value: Any) -> Any:
+    if not isinstance(value, list | tuple):
+        raise PydanticCustomError(
+            "vector_type", "must be a list of 3 or 6 numbers, got {got}", {"got": _describe(value)}
+        )
+    return value
+
+
+class LineSegment(_Model):
+    """Straight move from the current pose to ``to`` with quintic time scaling.
+
+    Attributes
+    ----------
+    to : tuple of 3 or 6 float
+        Target position (m; orientation held) or full pose (m, rad).
+    duration : float
+        s, > 0.
+    """
+
+    type: Literal["line"]
+    to: Annotated[tuple[Float, ...], BeforeValidator(_list_only), AfterValidator(_three_or_six)]
+    duration: PosFloat
+
+
+class CircleSegment(_Model):
+    """Circle in the horizontal plane ``z = center_z``, starting at the current point.
+
+    Attributes
+    ----------
+    center : Vec3
+        m.
+    radius : float
+        m, > 0.
+    turns : float
+        Number of revolutions, != 0; negative turns go clockwise (seen from +z).
+    duration : float
+        s, > 0.
+    """
+
+    type: Literal["circle"]
+    center: Vec3
+    radius: PosFloat
+    turns: Float
+    duration: PosFloat
+
+    @field_validator("turns")
+    @classmethod
+    def _nonzero(cls, turns: float) -> float:
+        if turns == 0:
+            raise PydanticCustomError("turns_zero", "turns must not be 0 (use `hold` to stay)")
+        return turns
+
+
+class HoldSegment(_Model):
+    """Stay at the current pose.
+
+    Attributes
+    ----------
+    duration : float
+        s, > 0.
+    """
+
+    type: Literal["hold"]
+    duration: PosFloat
+
+
+Segment = Annotated[LineSegment | CircleSegment | HoldSegment, Field(discriminator="type")]
+"""One trajectory segment, chosen by its ``type``."""
+
+
+# --- controller, allocator, simulation ---------------------------------------------------------
+
+
+class SmcController(_Model):
+    """Sliding-mode controller of eq. (10)-(15).
+
+    Attributes
+    ----------
+    C : Vec6
+        Sliding surface gains (1/s), > 0, eq. (10).
+    alpha : Vec6
+        Switching gains (m/s^2, rad/s^2), > 0, eq. (11).
+    switching : {"sign", "sat"}
+        Switching function; ``sat`` is sat(s / boundary_layer), eq. (15).
+    boundary_layer : float
+        Delta of eq. (15), > 0.
+    """
+
+    type: Literal["smc"]
+    C: PosVec6
+    alpha: PosVec6
+    switching: Literal["sign", "sat"] = "sat"
+    boundary_layer: PosFloat = 0.05
+
+
+class AllocatorConfig(_Model):
+    """Tension allocator and its options.
+
+    The YAML is flat, ``{method: bvls, reference: 50}``: every key but ``method``
+    is an option, validated against the registry's options model of ``method``.
+    The nested form ``{method: ..., options: {...}}`` (as in the resolved JSON) is
+    accepted too.
+
+    Attributes
+    ----------
+    method : str
+        A registered allocator name.
+    options : dict
+        Validated options, defaults filled.
+    """
+
+    method: str
+    options: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _flat(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        if set(data) <= {"method", "options"} and isinstance(data.get("options"), dict):
+            return data  # the nested form of the resolved JSON
+        return {"method": data.get("method"),
+                "options": {k: v for k, v in data.items() if k != "method"}}
+
+    @field_validator("method", mode="before")
+    @classmethod
+    def _known(cls, method: Any) -> Any:
+        if method is None:
+            raise PydanticCustomError(
+                "missing_method", "missing required key `method` (one of {names})",
+                {"names": ", ".join(allocator_names())},
+            )
+        if not isinstance(method, str):
+            raise PydanticCustomError("string_type", "must be an allocator name, got {got}",
+                                      {"got": _describe(method)})
+        try:
+            get_allocator(method)
+        except UnknownNameError as exc:
+            raise PydanticCustomError("unknown_allocator", "{msg}", {"msg": str(exc)}) from None
+        return method
+
+    @model_validator(mode="after")
+    def _options(self) -> AllocatorConfig:
+        from pydantic import ValidationError
+
+        try:
+            validated = get_allocator(self.method).options.model_validate(self.options)
+        except ValidationError as exc:
+            _raise_problems([(tuple(e["loc"]), e["msg"]) for e in exc.errors()])
+        # Store the validated options with their defaults, so the resolved JSON is complete.
+        object.__setattr__(self, "options", validated.model_dump())
+        return self
+
+    def options_model(self) -> _Options:
+        """The options as an instance of the allocator's options model."""
+        return get_allocator(self.method).options.model_validate(self.options)
+
+
+class Simulation(_Model):
+    """Time stepping.
+
+    Attributes
+    ----------
+    dt : float
+        Control period, s, > 0.
+    duration : float or None
+        Simulated time, s, > 0; ``None`` is the trajectory's length.
+    integrator : {"rk4"}
+    substeps : int
+        Plant RK4 steps per control period, >= 1.
+    model : {"paper"}
+        Plant dynamics of eq. (2)/(7).
+    """
+
+    dt: PosFloat = 0.001
+    duration: PosFloat | None = None
+    integrator: Literal["rk4"] = "rk4"
+    substeps: Annotated[Int, Field(ge=1)] = 1
+    model: Literal["paper"] = "paper"
+
+
+# --- disturbances, noise, workspace ------------------------------------------------------------
+
+
+class _Windowed(_Model):
+    """A disturbance term active for ``start <= t < stop`` (s); ``stop=None`` is forever."""
+
+    start: Float = 0.0
+    stop: Float | None = None
+
+    @model_validator(mode="after")
+    def _window(self) -> _Windowed:
+        if self.stop is not None and self.stop <= self.start:
+            raise PydanticCustomError(
+                "window_order", "stop ({stop} s) must be after start ({start} s)",
+                {"stop": self.stop, "start": self.start},
+            )
+        return self
+
+
+class SineDisturbance(_Windowed):
+    """``amplitude * sin(2 pi frequency t + phase)``, world-frame wrench [F; M] (N, N m)."""
+
+    type: Literal["sine"]
+    amplitude: Vec6
+    frequency: NonNegFloat
+    phase: Float = 0.0
+
+
+class StepDisturbance(_Windowed):
+    """``value`` (N, N m) for ``t >= at`` (s)."""
+
+    type: Literal["step"]
+    at: NonNegFloat
+    value: Vec6
+
+
+class ConstantDisturbance(_Windowed):
+    """``value`` (N, N m) throughout its window."""
+
+    type: Literal["constant"]
+    value: Vec6
+
+
+class RandomDisturbance(_Windowed):
+    """Gaussian wrench of standard deviation ``std`` (N, N m), redrawn every control period."""
+
+    type: Literal["random"]
+    std: NonNegVec6
+
+
+Disturbance = Annotated[
+    SineDisturbance | StepDisturbance | ConstantDisturbance | RandomDisturbance,
+    Field(discriminator="type"),
+]
+"""One external wrench term; the terms are summed."""
+
+
+class Noise(_Model):
+    """Gaussian measurement noise added to what the controller sees.
+
+    Attributes
+    ----------
+    pose_std : Vec6
+        m and rad, >= 0.
+    velocity_std : Vec6
+        m/s and rad/s, >= 0.
+    """
+
+    pose_std: NonNegVec6 = ZERO6
+    velocity_std: NonNegVec6 = ZERO6
+
+
+class WorkspaceSpec(_Model):
+    """Defaults of ``cdpr workspace`` (flags override them).
+
+    Attributes
+    ----------
+    bounds : Box or None
+        Region to map, m; ``None`` is the robot's frame.
+    resolution : float or Vec3
+        Grid step, m, > 0 (one value or one per axis).
+    orientations : list of Vec3
+        Orientations ``[phi_x, phi_y, phi_z]`` (rad) every position must be feasible for.
+    wrench_box : Vec6
+        Half-widths of the required wrench box around gravity compensation (N, N m), >= 0.
+    criterion : {"wrench_feasible", "wrench_closure"}
+    """
+
+    bounds: Box | None = None
+    resolution: PosFloat | PosVec3 = 0.05
+    orientations: Annotated[list[Vec3], Field(min_length=1)] = [(0.0, 0.0, 0.0)]
+    wrench_box: NonNegVec6 = ZERO6
+    criterion: Literal["wrench_feasible", "wrench_closure"] = "wrench_feasible"
+
+
+# --- the scenario ------------------------------------------------------------------------------
+
+
+def _schema_version(value: Any) -> Any:
+    if isinstance(value, bool) or value != 1:
+        raise PydanticCustomError(
+            "schema_version", "unsupported schema_version {got}; this cdpr reads version 1",
+            {"got": repr(value)},
+        )
+    return 1
+
+
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
+
+
+def _file_name(value: str) -> str:
+    if not _NAME.match(value):
+        raise PydanticCustomError(
+            "scenario_name",
+            "name must be usable as a file name: letters, digits, '.', '_' and '-', "
+            "not starting with '.', '_' or '-'; got {got}", {"got": repr(value)},
+        )
+    return value
+
+
+class Scenario(_Model):
+    """A whole scenario: robot, reference path, controller, allocator, simulation.
+
+    Attributes
+    ----------
+    schema_version : 1
+    name : str
+        Usable as a file name (default output ``results/<name>.h5``).
+    description : str
+    robot : Robot
+    gravity : Vec3
+        m/s^2, default ``(0, 0, -9.8)``.
+    initial : Initial
+    trajectory : list of Segment
+        At least one; it starts at ``initial.pose``.
+    controller : SmcController
+    allocator : AllocatorConfig
+    simulation : Simulation
+    disturbances : list of Disturbance
+    noise : Noise or None
+    workspace : WorkspaceSpec or None
+    seed : int
+        Seed of every random draw (disturbances, noise).
+    """
+
+    schema_version: Annotated[Literal[1], BeforeValidator(_schema_version)]
+    name: Annotated[str, Strict(), AfterValidator(_file_name)]
+    description: Annotated[str, Strict()] = ""
+    robot: Robot
+    gravity: Vec3 = (0.0, 0.0, -9.8)
+    initial: Initial
+    trajectory: Annotated[list[Segment], Field(min_length=1)]
+    controller: SmcController
+    allocator: AllocatorConfig
+    simulation: Simulation = Simulation()
+    disturbances: list[Disturbance] = []
+    noise: Noise | None = None
+    workspace: WorkspaceSpec | None = None
+    seed: Int = 0
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Scenario:
+        problems = problems_of(self)
+        if problems:
+            _raise_problems(problems)
+        return self
+
+    @property
+    def trajectory_duration(self) -> float:
+        """Sum of the segment durations, s."""
+        return math.fsum(seg.duration for seg in self.trajectory)
+
+    @property
+    def duration(self) -> float:
+        """Simulated time, s: ``simulation.duration`` or the trajectory's length."""
+        d = self.simulation.duration
+        return self.trajectory_duration if d is None else d
+
+
+# --- cross-field checks ------------------------------------------------------------------------
+
+
+def rotation_matrix(phi_x: float, phi_y: float, phi_z: float) -> list[list[float]]:
+    """``R = Rz(phi_z) Ry(phi_y) Rx(phi_x)`` of eq. (4) (angles in rad), nested lists."""
+    cx, sx = math.cos(phi_x), math.sin(phi_x)
+    cy, sy = math.cos(phi_y), math.sin(phi_y)
+    cz, sz = math.cos(phi_z), math.sin(phi_z)
+    return [
+        [cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
+        [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
+        [-sy, cy * sx, cy * cx],
+    ]
+
+
+def cable_problems(robot: Robot, initial: Initial) -> list[Problem]:
+    """Cables of zero length (< 1e-9 m) at the initial pose, located at ``robot.cables.i``."""
+    x, y, z, px, py, pz = initial.pose
+    R = rotation_matrix(px, py, pz)
+    problems: list[Problem] = []
+    for i, cable in enumerate(robot.cables):
+        d = [sum(R[r][c] * cable.platform[c] for c in range(3)) + (x, y, z)[r] for r in range(3)]
+        if math.dist(cable.base, d) < ZERO_LENGTH_TOL:
+            problems.append(((("robot", "cables", i)),
+                             f"cable {i} has zero length at the initial pose: its base point "
+                             f"{_fmt(cable.base)} coincides with its platform attachment "
+                             f"{_fmt(d)}, so its direction is undefined"))
+    return problems
+
+
+def trajectory_problems(initial: Initial, trajectory: Sequence[Any]) -> list[Problem]:
+    """Circle segments that do not start on their circle, located at ``trajectory.k``.
+
+    The path is walked from ``initial.pose``: a line ends at ``to`` (3 values move
+    the position only), a circle ends at ``theta0 + 2 pi turns`` about its centre
+    in the plane ``z = center_z``, a hold stays.
+    """
+    pose = list(initial.pose)
+    problems: list[Problem] = []
+    for k, seg in enumerate(trajectory):
+        if isinstance(seg, LineSegment):
+            pose[: len(seg.to)] = seg.to
+        elif isinstance(seg, CircleSegment):
+            cx, cy, cz = seg.center
+            dx, dy = pose[0] - cx, pose[1] - cy
+            rho = math.hypot(dx, dy)
+            if abs(pose[2] - cz) > ON_CIRCLE_TOL or abs(rho - seg.radius) > ON_CIRCLE_TOL:
+                # Nearest point of the circle to where the path is (any point if at the axis).
+                ux, uy = (dx / rho, dy / rho) if rho > ON_CIRCLE_TOL else (1.0, 0.0)
+                start = (cx + seg.radius * ux, cy + seg.radius * uy, cz)
+                problems.append(((("trajectory", k)),
+                                 f"circle must start on its circle, e.g. at {_fmt(start)} "
+                                 f"(its nearest point), but the path is at {_fmt(pose[:3])} "
+                                 f"when it starts ({rho:.6g} m from the axis instead of "
+                                 f"{seg.radius:.6g} m, height {pose[2]:.6g} m instead of "
+                                 f"{cz:.6g} m); add a line to the start point first"))
+                theta0 = math.atan2(uy, ux)
+            else:
+                theta0 = math.atan2(dy, dx)
+            theta1 = theta0 + 2.0 * math.pi * seg.turns
+            pose[0] = cx + seg.radius * math.cos(theta1)
+            pose[1] = cy + seg.radius * math.sin(theta1)
+            pose[2] = cz
+    return problems
+
+
+def allocator_problems(robot: Robot, allocator: AllocatorConfig) -> list[Problem]:
+    """A per-cable ``reference`` option whose length is not the number of cables."""
+    ref = allocator.options.get("reference")
+    if isinstance(ref, list | tuple) and len(ref) != robot.n_cables:
+        return [(("allocator", "reference"),
+                 f"must have one value per cable ({robot.n_cables}), got {len(ref)}")]
+    return []
+
+
+def cross_problems(
+    robot: Robot | None,
+    initial: Initial | None,
+    trajectory: Sequence[Any] | None,
+    allocator: AllocatorConfig | None,
+) -> list[Problem]:
+    """Problems across sections, for whichever sections are valid (``None`` = invalid).
+
+    The loader calls this on the valid parts of a scenario that failed elsewhere,
+    so that every problem of a file is reported at once.
+    """
+    problems: list[Problem] = []
+    if robot is not None and initial is not None:
+        problems += cable_problems(robot, initial)
+    if initial is not None and trajectory is not None:
+        problems += trajectory_problems(initial, trajectory)
+    if robot is not None and allocator is not None:
+        problems += allocator_problems(robot, allocator)
+    return problems
+
+
+def problems_of(scenario: Scenario) -> list[Problem]:
+    """All cross-section problems of a scenario (cables at the initial pose, circles, options)."""
+    return cross_problems(scenario.robot, scenario.initial, scenario.trajectory,
+                          scenario.allocator)

@@ -1,0 +1,122 @@
+"""The robot data a workspace analysis needs, as plain arrays.
+
+Kept apart from the pydantic scenario models so that the numerical kernels can be
+used (and tested) on any robot, including hand-made tiny examples.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+def _vector(values: ArrayLike, n: int, name: str) -> FloatArray:
+    arr = np.asarray(values, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must be a scalar or have {n} values, got shape {arr.shape}")
+    return np.ascontiguousarray(arr)
+
+
+@dataclass(frozen=True)
+class WorkspaceRobot:
+    """Geometry, tension limits and mass model of a cable robot.
+
+    Attributes
+    ----------
+    base : (m, 3) array
+        Cable exit points ``C_i``, world frame, m.
+    platform : (m, 3) array
+        Cable attachment points ``D_i,s``, platform frame, m (moments are taken
+        about the platform origin, which should be the centre of mass).
+    tension_min, tension_max : (m,) arrays
+        Tension bounds, N (``tension_min < tension_max``).
+    mass : float
+        Platform mass, kg.
+    inertia : (3, 3) array
+        Platform inertia about its origin, kg m^2.
+    gravity : (3,) array
+        Gravity, world frame, m/s^2.
+    moment_length : float
+        Characteristic length ``L`` (m) by which moment components are divided
+        before distances are computed, so that margins are in N. Default: the
+        platform radius ``max_i |D_i,s|`` (1 m if all platform points are at the
+        origin).
+    """
+
+    base: FloatArray
+    platform: FloatArray
+    tension_min: FloatArray
+    tension_max: FloatArray
+    mass: float = 0.0
+    inertia: FloatArray = field(default_factory=lambda: np.zeros((3, 3)))
+    gravity: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, -9.8]))
+    moment_length: float = 0.0
+
+    def __post_init__(self) -> None:
+        base = np.ascontiguousarray(self.base, dtype=np.float64)
+        platform = np.ascontiguousarray(self.platform, dtype=np.float64)
+        if base.ndim != 2 or base.shape[1] != 3 or base.shape != platform.shape:
+            raise ValueError("base and platform must both be (m, 3) arrays")
+        m = base.shape[0]
+        if m < 6:
+            raise ValueError(f"a 6-DOF workspace needs at least 6 cables, got {m}")
+        tmin = _vector(self.tension_min, m, "tension_min")
+        tmax = _vector(self.tension_max, m, "tension_max")
+        if not np.all(tmin < tmax):
+            raise ValueError("tension_min must be below tension_max for every cable")
+        length = float(self.moment_length)
+        if length <= 0.0:
+            radius = float(np.max(np.linalg.norm(platform, axis=1)))
+            length = radius if radius > 0.0 else 1.0
+        object.__setattr__(self, "base", base)
+        object.__setattr__(self, "platform", platform)
+        object.__setattr__(self, "tension_min", tmin)
+        object.__setattr__(self, "tension_max", tmax)
+        object.__setattr__(self, "mass", float(self.mass))
+        object.__setattr__(self, "inertia", np.asarray(self.inertia, dtype=np.float64).reshape(3, 3))
+        object.__setattr__(self, "gravity", _vector(self.gravity, 3, "gravity"))
+        object.__setattr__(self, "moment_length", length)
+
+    @property
+    def n_cables(self) -> int:
+        """Number of cables m."""
+        return int(self.base.shape[0])
+
+    def static_wrench(self) -> FloatArray:
+        """Wrench (6,) the cables must produce to hold the platform still: ``-P = [-m g; 0]`` (N, N m)."""
+        out = np.zeros(6)
+        out[:3] = -self.mass * self.gravity
+        return out
+
+    def tolerance(self) -> float:
+        """Width of the boundary band of the margin, N (scaled units).
+
+        ``1e-9 * sum_i max(|tension_min_i|, |tension_max_i|)``: margins with an
+        absolute value below it are within rounding of the boundary, where the
+        verdict may differ from an LP solved with a feasibility tolerance.
+        """
+        return 1e-9 * float(np.sum(np.maximum(np.abs(self.tension_min), np.abs(self.tension_max))))
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> WorkspaceRobot:
+        """Build from a validated :class:`cdpr_cli.scenario.models.Scenario`."""
+        robot = scenario.robot
+        base = np.array([c.base for c in robot.cables], dtype=np.float64)
+        platform = np.array([c.platform for c in robot.cables], dtype=np.float64)
+        tmin, tmax = robot.tension.bounds(len(robot.cables))
+        return cls(
+            base=base,
+            platform=platform,
+            tension_min=np.asarray(tmin, dtype=np.float64),
+            tension_max=np.asarray(tmax, dtype=np.float64),
+            mass=float(robot.platform.mass),
+            inertia=np.asarray(robot.platform.inertia_matrix(), dtype=np.float64),
+            gravity=np.asarray(scenario.gravity, dtype=np.float64),
+        )
