@@ -147,13 +147,19 @@ Mat3 = Annotated[tuple[Vec3, Vec3, Vec3], _of_length(3)]
 ZERO6: tuple[float, float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
-def _raise_problems(problems: Sequence[Problem]) -> NoReturn:
-    """Raise one pydantic error carrying several located problems (the loader splits them)."""
+def _raise_problems(problems: Sequence[Problem], errors: Sequence[Any] = ()) -> NoReturn:
+    """Raise one pydantic error carrying several located problems (the loader splits them).
+
+    ``problems`` are ``(loc, message)`` pairs; ``errors`` are pydantic error dicts of a
+    nested validation (e.g. allocator options). Both locations are relative to the
+    model raising.
+    """
+    items = [*problems, *((tuple(e["loc"]), e["msg"]) for e in errors)]
     summary = "; ".join(
-        (".".join(str(p) for p in loc) + ": " if loc else "") + msg for loc, msg in problems
+        (".".join(str(p) for p in loc) + ": " if loc else "") + msg for loc, msg in items
     )
-    raise PydanticCustomError(SEMANTIC_ERROR, "{summary}", {"summary": summary,
-                                                           "problems": list(problems)})
+    raise PydanticCustomError(SEMANTIC_ERROR, "{summary}", {
+        "summary": summary, "problems": list(problems), "errors": list(errors)})
 
 
 def _fmt(values: Sequence[float]) -> str:
@@ -569,7 +575,7 @@ class AllocatorConfig(_Model):
         try:
             validated = get_allocator(self.method).options.model_validate(self.options)
         except ValidationError as exc:
-            _raise_problems([(tuple(e["loc"]), e["msg"]) for e in exc.errors()])
+            _raise_problems([], exc.errors(include_url=False))
         # Store the validated options with their defaults, so the resolved JSON is complete.
         object.__setattr__(self, "options", validated.model_dump())
         return self

@@ -343,13 +343,13 @@ def _margins_of_poses(
     sub_miss: IntArray,
     sub_nb: IntArray,
     rank_tol: float,
+    nchunk: int,
     out_margin: FloatArray,
     out_status: NDArray[np.int8],
 ) -> None:
     n = poses.shape[0]
     m = base.shape[0]
     per_centre = centres.shape[0] > 1
-    nchunk = min(n, 16 * numba.get_num_threads())
     for c in numba.prange(nchunk):
         lo = c * n // nchunk
         hi = (c + 1) * n // nchunk
@@ -521,7 +521,7 @@ def capacity_margin(
     if n:
         _margins_of_poses(P, c, h, robot.base, robot.platform, tmin, tmax,
                           1.0 / robot.moment_length, tables.s, tables.missing, tables.nonbasis,
-                          float(rank_tol), margin, status)
+                          float(rank_tol), min(n, 16 * numba.get_num_threads()), margin, status)
     bad = status == STATUS_RANK_DEFICIENT
     if settle and np.any(bad):
         from cdpr_cli.model.geometry import wrench_matrices

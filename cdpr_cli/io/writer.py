@@ -1,0 +1,162 @@
+"""Streaming writer of ``cdpr-results`` HDF5 files.
+
+Samples are appended chunk by chunk to resizable datasets, so memory stays
+bounded however long the run. The file is written under a temporary name in the
+destination folder and renamed over the destination only when finished: a killed
+run never leaves a truncated file at the output path, and an interrupted or
+failed one is finished with what was computed and its status.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cdpr_cli import __version__
+
+FORMAT = "cdpr-results"
+FORMAT_VERSION = 1
+
+POSE_UNITS = "m, m, m, rad, rad, rad"
+VEL_UNITS = "m/s, m/s, m/s, rad/s, rad/s, rad/s"
+ACC_UNITS = "m/s^2, m/s^2, m/s^2, rad/s^2, rad/s^2, rad/s^2"
+WRENCH_UNITS = "N, N, N, N m, N m, N m"
+
+# Chunk field -> (dataset path, units)
+SERIES: dict[str, tuple[str, str]] = {
+    "time": ("time", "s"),
+    "pose": ("state/pose", POSE_UNITS),
+    "velocity": ("state/velocity", VEL_UNITS),
+    "measured_pose": ("measured/pose", POSE_UNITS),
+    "measured_velocity": ("measured/velocity", VEL_UNITS),
+    "reference_pose": ("reference/pose", POSE_UNITS),
+    "reference_velocity": ("reference/velocity", VEL_UNITS),
+    "reference_acceleration": ("reference/acceleration", ACC_UNITS),
+    "sliding_surface": ("control/sliding_surface", VEL_UNITS),
+    "wrench": ("control/wrench", WRENCH_UNITS),
+    "disturbance": ("disturbance/wrench", WRENCH_UNITS),
+    "tension_requested": ("tension/requested", "N"),
+    "tension_applied": ("tension/applied", "N"),
+    "residual": ("allocation/residual", "N"),
+    "status": ("allocation/status", "1 (bit flags, see cdpr_cli.allocation.status)"),
+    "solve_time": ("allocation/solve_time", "s"),
+}
+FEASIBLE = ("allocation/feasible", "1 (bool)")
+
+METRIC_UNITS: dict[str, str] = {
+    "rmse": POSE_UNITS,
+    "me": POSE_UNITS,
+    "bound_violations": "1 (samples)",
+    "infeasible_steps": "1 (samples)",
+    "residual_violations": "1 (samples)",
+    "max_tension_step": "N",
+    "solve_time_median": "s",
+    "solve_time_p99": "s",
+}
+
+
+class ResultsWriter:
+    """Write one run to ``path``, streaming samples.
+
+    Parameters
+    ----------
+    path : Path
+        Final destination (``.h5``); its folder is created if missing.
+    n_planned : int
+        Samples the run will have if it completes (dataset capacity).
+    n_cables : int
+        m.
+    attrs : dict
+        Root attributes (``seed``, ``name``, ``allocator``, ``dt``, ...).
+    scenario_text, scenario_resolved : str
+        The YAML as given and the JSON of the validated scenario.
+    robot : dict of arrays
+        ``base_points``, ``platform_points``, ``mass``, ``inertia``, ``tension_min``,
+        ``tension_max``, ``gravity``.
+    """
+
+    def __init__(self, path: Path, n_planned: int, n_cables: int, attrs: dict[str, Any],
+                 scenario_text: str, scenario_resolved: str,
+                 robot: dict[str, NDArray[np.float64] | float]) -> None:
+        import h5py
+
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.tmp = self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}")
+        self.n = 0
+        self.f = h5py.File(self.tmp, "w")
+        f = self.f
+        f.attrs.update({
+            "format": FORMAT, "format_version": FORMAT_VERSION, "cdpr_version": __version__,
+            "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+            "status": "running", "n_planned": n_planned, "n_samples": 0, **attrs,
+        })
+        str_dt = h5py.string_dtype()
+        f.create_dataset("scenario", data=scenario_text, dtype=str_dt).attrs["units"] = "YAML"
+        f.create_dataset("scenario_resolved", data=scenario_resolved,
+                         dtype=str_dt).attrs["units"] = "JSON"
+        robot_units = {"base_points": "m", "platform_points": "m", "mass": "kg",
+                       "inertia": "kg m^2", "tension_min": "N", "tension_max": "N",
+                       "gravity": "m/s^2"}
+        for key, value in robot.items():
+            f.create_dataset(f"robot/{key}", data=value).attrs["units"] = robot_units[key]
+        rows = max(1, min(n_planned, 8192))
+        widths = {"tension_requested": n_cables, "tension_applied": n_cables}
+        self.datasets = {}
+        for field, (name, units) in SERIES.items():
+            width = widths.get(field, 6)
+            scalar = field in ("time", "residual", "status", "solve_time")
+            shape = (0,) if scalar else (0, width)
+            maxshape = (n_planned,) if scalar else (n_planned, width)
+            dtype = np.int64 if field == "status" else np.float64
+            ds = f.create_dataset(name, shape=shape, maxshape=maxshape, dtype=dtype,
+                                  chunks=(rows,) if scalar else (rows, width))
+            ds.attrs["units"] = units
+            self.datasets[field] = ds
+        ds = f.create_dataset(FEASIBLE[0], shape=(0,), maxshape=(n_planned,), dtype=bool,
+                              chunks=(rows,))
+        ds.attrs["units"] = FEASIBLE[1]
+        self.feasible = ds
+
+    def append(self, chunk: Any, n: int, feasible: NDArray[np.bool_]) -> None:
+        """Append the first ``n`` samples of a :class:`~cdpr_cli.sim.loop.Chunk`."""
+        if n == 0:
+            return
+        start, stop = self.n, self.n + n
+        for field, ds in self.datasets.items():
+            ds.resize(stop, axis=0)
+            ds[start:stop] = getattr(chunk, field)[:n]
+        self.feasible.resize(stop, axis=0)
+        self.feasible[start:stop] = feasible[:n]
+        self.n = stop
+
+    def finish(self, status: str, metrics: dict[str, Any]) -> Path:
+        """Write metrics and status, close and move the file into place; return its path."""
+        for key, value in metrics.items():
+            self.f.create_dataset(f"metrics/{key}", data=value).attrs["units"] = METRIC_UNITS[key]
+        self.f.attrs["status"] = status
+        self.f.attrs["n_samples"] = self.n
+        self.f.close()
+        os.replace(self.tmp, self.path)
+        return self.path
+
+    def abort(self) -> None:
+        """Close and delete the temporary file (nothing worth keeping was written)."""
+        try:
+            self.f.close()
+        finally:
+            self.tmp.unlink(missing_ok=True)
+
+    def __enter__(self) -> ResultsWriter:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        if self.f.id.valid:  # not finished: an error escaped the run
+            self.abort()

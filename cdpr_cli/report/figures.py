@@ -1,0 +1,607 @@
+"""The comparison figures (the paper's Figures 2-7 and the allocation diagnostics).
+
+Built with matplotlib's object API only (``matplotlib.figure.Figure`` and the Agg
+canvas; no pyplot and no global state), so they render headless and in threads.
+Each builder takes the runs (already checked with
+:func:`cdpr_cli.report.tables.check_compatible`) and returns a ``Figure``; every run
+keeps one colour across all figures, the reference is a black dashed line, and
+every axis label carries its unit.
+
+Rendering uses a fixed style (matplotlib defaults plus the settings below, whatever
+the user's matplotlibrc says) and fixed metadata, so the same runs give
+byte-identical PNG and SVG files.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from cdpr_cli.io.reader import RunResults
+
+PNG_DPI = 150
+"""Resolution of the PNG files (dots per inch); figures are 7.5 in wide."""
+
+MAX_POINTS = 4000
+"""Samples per curve above which long series are decimated for drawing (min/max kept)."""
+
+REFERENCE_STYLE: dict[str, Any] = {"color": "black", "linestyle": (0, (5, 3)), "linewidth": 1.0}
+"""How the reference is drawn."""
+
+RUN_COLOURS = (
+    "#1f77b4",  # blue
+    "#d62728",  # red
+    "#2ca02c",  # green
+    "#ff7f0e",  # orange
+    "#9467bd",  # purple
+    "#8c564b",  # brown
+    "#e377c2",  # pink
+    "#17becf",  # cyan
+    "#bcbd22",  # olive
+)
+"""Colour of run k is ``RUN_COLOURS[k % len(RUN_COLOURS)]``, in every figure."""
+
+_STYLE: dict[str, Any] = {
+    "font.family": "DejaVu Sans",
+    "font.size": 9.0,
+    "axes.titlesize": 9.5,
+    "axes.labelsize": 9.0,
+    "legend.fontsize": 8.5,
+    "xtick.labelsize": 8.0,
+    "ytick.labelsize": 8.0,
+    "figure.titlesize": 11.0,
+    "axes.grid": True,
+    "grid.color": "#d9d9d9",
+    "grid.linewidth": 0.6,
+    "lines.linewidth": 1.3,
+    "axes.formatter.use_mathtext": True,
+    "axes.formatter.limits": (-3, 4),
+    "legend.framealpha": 0.9,
+    "figure.dpi": 100,
+    "savefig.dpi": PNG_DPI,
+    "svg.fonttype": "path",
+    "svg.hashsalt": "cdpr",
+    "path.simplify": True,
+}
+
+_DOF_LABELS = ("$x$", "$y$", "$z$", r"$\phi_x$", r"$\phi_y$", r"$\phi_z$")
+_DOF_UNITS = ("m", "m", "m", "rad", "rad", "rad")
+
+
+@contextmanager
+def figure_style() -> Iterator[None]:
+    """Matplotlib defaults plus the report's style, for building and saving figures."""
+    import matplotlib as mpl
+    import matplotlib.style
+
+    with matplotlib.style.context("default"), mpl.rc_context(_STYLE):
+        yield
+
+
+def run_colour(index: int) -> str:
+    """Colour of the run at position ``index`` of the comparison."""
+    return RUN_COLOURS[index % len(RUN_COLOURS)]
+
+
+@dataclass(frozen=True)
+class _Runs:
+    runs: Sequence[RunResults]
+    names: list[str]  # legend names
+    title: str  # scenario name(s) for figure titles
+
+    @property
+    def items(self) -> list[tuple[RunResults, str, str]]:
+        return [(r, n, run_colour(i)) for i, (r, n) in enumerate(zip(self.runs, self.names,
+                                                                        strict=True))]
+
+    @property
+    def longest(self) -> RunResults:
+        return max(self.runs, key=lambda r: r.n_samples)
+
+
+def _prepare(runs: Sequence[RunResults], labels: Sequence[str] | None) -> _Runs:
+    from cdpr_cli.report.tables import run_labels
+
+    if not runs:
+        raise ValueError("no runs to plot")
+    names = list(labels) if labels is not None else run_labels(runs)
+    scenarios = list(dict.fromkeys(r.name for r in runs))
+    prefix = f"{scenarios[0]}/"
+    if len(scenarios) == 1 and all(n.startswith(prefix) for n in names):
+        names = [n[len(prefix):] for n in names]
+    for i, r in enumerate(runs):
+        if not r.complete:
+            names[i] += f" ({r.status} at {r.time[-1]:.2f} s)"
+    return _Runs(runs, names, ", ".join(scenarios))
+
+
+def _new_figure(height: float, width: float = 7.5) -> Figure:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def decimate(t: NDArray[Any], y: NDArray[Any], max_points: int = MAX_POINTS,
+             mode: str = "minmax") -> tuple[NDArray[Any], NDArray[Any]]:
+    """Thin a long curve for drawing without losing its extremes.
+
+    Parameters
+    ----------
+    t, y : ndarray, shape (N,)
+        Abscissa and values.
+    max_points : int
+        Keep the curve as is up to this many samples.
+    mode : {"minmax", "max"}
+        ``"minmax"`` keeps the minimum and maximum of each bin (the envelope, in time
+        order); ``"max"`` keeps only each bin's maximum (upper envelope, for
+        magnitudes on a log axis).
+
+    Returns
+    -------
+    t, y : ndarray
+        The kept samples (first and last always kept).
+    """
+    n = y.shape[0]
+    if n <= max_points:
+        return t, y
+    bins = max_points // 2 if mode == "minmax" else max_points
+    width = math.ceil(n / bins)
+    nb = n // width
+    blocks = np.nan_to_num(y[: nb * width], nan=np.inf).reshape(nb, width)
+    offsets = np.arange(nb) * width
+    keep = [offsets + blocks.argmax(axis=1), np.array([0, n - 1]), np.arange(nb * width, n)]
+    if mode == "minmax":
+        keep.append(offsets + np.nan_to_num(y[: nb * width], nan=-np.inf)
+                    .reshape(nb, width).argmin(axis=1))
+    idx = np.unique(np.concatenate(keep))
+    return t[idx], y[idx]
+
+
+def _plot(ax: Axes, t: NDArray[Any], y: NDArray[Any], mode: str = "minmax",
+          **kwargs: Any) -> None:
+    tt, yy = decimate(t, y, mode=mode)
+    ax.plot(tt, yy, **kwargs)
+
+
+def _figure_legend(fig: Figure, handles: list[Any], labels: list[str]) -> None:
+    fig.legend(handles, labels, loc="outside upper center", ncols=min(len(labels), 4),
+               frameon=False)
+
+
+# -- tracking with a zoomed inset ------------------------------------------------------
+def _zoom_window(data: _Runs, j: int) -> tuple[float, float, RunResults] | None:
+    """Time window around the largest deviation of DOF ``j`` over all runs."""
+    best: tuple[float, RunResults, int] | None = None
+    for r in data.runs:
+        e = np.abs(r.error[:, j])
+        if not np.any(np.isfinite(e)):
+            continue
+        k = int(np.nanargmax(e))
+        if best is None or e[k] > best[0]:
+            best = (float(e[k]), r, k)
+    if best is None or best[0] <= 0.0:
+        return None
+    dev, run, k = best
+    t = run.time
+    tk = float(t[k])
+    ref = data.longest.reference_pose[:, j]
+    tl = data.longest.time
+    span = float(tl[-1] - tl[0])
+    lo_w, hi_w = 25 * run.dt, 0.08 * span
+    chosen = lo_w
+    for w in np.geomspace(lo_w, max(hi_w, lo_w), 40):
+        sel = (tl >= tk - w) & (tl <= tk + w)
+        if sel.any() and float(np.ptp(ref[sel])) <= 6.0 * dev:
+            chosen = float(w)
+    t0 = max(tk - chosen, float(tl[0]))
+    t1 = min(tk + chosen, float(tl[-1]))
+    return t0, t1, run
+
+
+def _add_inset(ax: Axes, data: _Runs, j: int, reference: NDArray[Any],
+               t_ref: NDArray[Any]) -> Axes | None:
+    window = _zoom_window(data, j)
+    if window is None:
+        return None
+    t0, t1, _ = window
+    curves: list[tuple[NDArray[Any], NDArray[Any], dict[str, Any]]] = []
+    sel = (t_ref >= t0) & (t_ref <= t1)
+    curves.append((t_ref[sel], reference[sel], REFERENCE_STYLE))
+    for r, _, colour in data.items:
+        s = (r.time >= t0) & (r.time <= t1)
+        if s.any():
+            curves.append((r.time[s], r.pose[s, j], {"color": colour, "linewidth": 1.1}))
+    values = np.concatenate([c[1] for c in curves])
+    values = values[np.isfinite(values)]
+    if values.size == 0:
+        return None
+    lo, hi = float(values.min()), float(values.max())
+    pad = 0.12 * (hi - lo) if hi > lo else max(abs(hi), 1e-12) * 0.1
+    # put the inset in the corner where the curves are not: left/right away from the
+    # zoomed time, top/bottom where the data in that horizontal span is lower/higher
+    xl0, xl1 = ax.get_xlim()
+    centre = 0.5 * (t0 + t1)
+    right = (centre - xl0) / (xl1 - xl0) < 0.5
+    x_frac = (0.60, 0.98) if right else (0.02, 0.40)
+    span_lo = xl0 + x_frac[0] * (xl1 - xl0)
+    span_hi = xl0 + x_frac[1] * (xl1 - xl0)
+    yl0, yl1 = ax.get_ylim()
+    in_span = np.concatenate([
+        r.pose[(r.time >= span_lo) & (r.time <= span_hi), j] for r in data.runs
+    ] + [reference[(t_ref >= span_lo) & (t_ref <= span_hi)]])
+    in_span = in_span[np.isfinite(in_span)]
+    mid = 0.5 * (yl0 + yl1)
+    top = in_span.size == 0 or float(np.mean(in_span > mid)) < 0.5
+    bounds = [x_frac[0], 0.52 if top else 0.08, x_frac[1] - x_frac[0], 0.40]
+    ins = ax.inset_axes(bounds)
+    for tt, yy, style in curves:
+        ins.plot(tt, yy, **style)
+    ins.set_xlim(t0, t1)
+    ins.set_ylim(lo - pad, hi + pad)
+    ins.tick_params(labelsize=6.5, length=2, pad=1.5)
+    ins.yaxis.get_offset_text().set_fontsize(6.5)
+    ins.xaxis.get_offset_text().set_fontsize(6.5)
+    ins.grid(True, linewidth=0.4)
+    ins.set_facecolor("white")
+    ins.set_zorder(5)
+    ax.indicate_inset_zoom(ins, edgecolor="0.35", alpha=0.9, linewidth=0.8)
+    return ins
+
+
+def _tracking(data: _Runs, dofs: Sequence[int], title: str, inset: bool) -> Figure:
+    fig = _new_figure(2.2 * len(dofs) + 0.6)
+    axes = fig.subplots(len(dofs), 1, sharex=True, squeeze=False)[:, 0]
+    ref_run = data.longest
+    handles: list[Any] = []
+    labels: list[str] = []
+    for ax, j in zip(axes, dofs, strict=True):
+        reference = ref_run.reference_pose[:, j]
+        for r, name, colour in data.items:
+            _plot(ax, r.time, r.pose[:, j], color=colour, label=name)
+        _plot(ax, ref_run.time, reference, label="reference", zorder=3, **REFERENCE_STYLE)
+        ax.set_ylabel(f"{_DOF_LABELS[j]} [{_DOF_UNITS[j]}]")
+        ax.set_xlim(float(ref_run.time[0]), float(ref_run.time[-1]))
+        if not handles:
+            handles, labels = ax.get_legend_handles_labels()
+        if inset:
+            _add_inset(ax, data, j, reference, ref_run.time)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"{title} — {data.title}")
+    order = [len(labels) - 1, *range(len(labels) - 1)]  # reference first
+    _figure_legend(fig, [handles[i] for i in order], [labels[i] for i in order])
+    return fig
+
+
+def translational_tracking(runs: Sequence[RunResults],
+                           labels: Sequence[str] | None = None) -> Figure:
+    """x, y, z against time with the reference, and a zoomed inset at the largest deviation.
+
+    The paper's Figures 2 and 5. One axis per coordinate (m), time in s.
+    """
+    with figure_style():
+        return _tracking(_prepare(runs, labels), (0, 1, 2), "Translational motion", True)
+
+
+def rotational_tracking(runs: Sequence[RunResults],
+                        labels: Sequence[str] | None = None) -> Figure:
+    """phi_x, phi_y, phi_z against time with the reference, zoomed inset at the largest deviation.
+
+    The paper's Figures 3 and 6. One axis per angle (rad), time in s.
+    """
+    with figure_style():
+        return _tracking(_prepare(runs, labels), (3, 4, 5), "Rotational motion", True)
+
+
+def path_3d(runs: Sequence[RunResults], labels: Sequence[str] | None = None) -> Figure:
+    """The platform centre's 3-D path against the reference path (paper Figures 4 and 7).
+
+    Axes x, y, z in m, equal scale; start and end of the reference marked.
+    """
+    with figure_style():
+        data = _prepare(runs, labels)
+        fig = _new_figure(6.2, 7.0)
+        ax: Any = fig.add_subplot(projection="3d")
+        ref = data.longest.reference_pose
+        for r, name, colour in data.items:
+            p = r.pose
+            step = max(1, p.shape[0] // MAX_POINTS)
+            ax.plot(p[::step, 0], p[::step, 1], p[::step, 2], color=colour, label=name)
+        step = max(1, ref.shape[0] // MAX_POINTS)
+        ax.plot(ref[::step, 0], ref[::step, 1], ref[::step, 2], label="reference",
+                **REFERENCE_STYLE)
+        ax.scatter([ref[0, 0]], [ref[0, 1]], [ref[0, 2]], color="black", marker="o", s=18,
+                   label="start", depthshade=False)
+        ax.scatter([ref[-1, 0]], [ref[-1, 1]], [ref[-1, 2]], color="black", marker="x", s=28,
+                   label="end", depthshade=False)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+        pts = np.concatenate([r.pose[:, :3] for r in data.runs] + [ref[:, :3]])
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        centre, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo)) * 1.05 + 1e-9
+        ranges = np.maximum(hi - lo, 0.25 * float(np.max(hi - lo))) * 1.05 + 1e-9
+        for set_lim, c, h in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, ranges / 2,
+                                 strict=True):
+            set_lim(c - h, c + h)
+        del half
+        ax.set_box_aspect(tuple(float(v) for v in ranges))
+        ax.view_init(elev=22, azim=-58)
+        ax.legend(loc="upper left", frameon=True)
+        fig.suptitle(f"3-D path — {data.title}")
+        return fig
+
+
+def tracking_error(runs: Sequence[RunResults], labels: Sequence[str] | None = None) -> Figure:
+    """|e| = |X - X_d| per coordinate against time, log scale (m, rad).
+
+    Long series are drawn as their upper envelope (the maximum of each bin).
+    """
+    with figure_style():
+        data = _prepare(runs, labels)
+        fig = _new_figure(7.0)
+        grid = fig.subplots(3, 2, sharex=True)
+        for j in range(6):
+            ax = grid[j % 3, j // 3]
+            for r, name, colour in data.items:
+                _plot(ax, r.time, np.abs(r.error[:, j]), mode="max", color=colour, label=name,
+                      linewidth=0.9)
+            ax.set_yscale("log", nonpositive="mask")
+            ax.set_ylabel(f"|e| of {_DOF_LABELS[j]} [{_DOF_UNITS[j]}]")
+            ax.set_xlim(float(data.longest.time[0]), float(data.longest.time[-1]))
+        for ax in grid[-1]:
+            ax.set_xlabel("t [s]")
+        handles, names = grid[0, 0].get_legend_handles_labels()
+        _figure_legend(fig, handles, names)
+        fig.suptitle(f"Tracking error |X − X_d| — {data.title}")
+        return fig
+
+
+def cable_tensions(runs: Sequence[RunResults], labels: Sequence[str] | None = None) -> Figure:
+    """Applied tension of every cable against time (N), with the bounds drawn.
+
+    One axis per cable; the requested tension is drawn dotted where it differs from
+    the applied one (an allocator that does not enforce the bounds).
+    """
+    with figure_style():
+        data = _prepare(runs, labels)
+        m = max(r.n_cables for r in data.runs)
+        rows = math.ceil(m / 2)
+        fig = _new_figure(1.55 * rows + 0.9)
+        grid = np.atleast_2d(fig.subplots(rows, 2, sharex=True, sharey=True))
+        lows = [float(np.min(r.tension_min)) for r in data.runs]
+        highs = [float(np.max(r.tension_max)) for r in data.runs]
+        tau_all = np.concatenate([
+            np.concatenate([r["tension/applied"].ravel(), r["tension/requested"].ravel()])
+            for r in data.runs
+        ])
+        tau_all = tau_all[np.isfinite(tau_all)]
+        lo = min([*lows, float(tau_all.min()) if tau_all.size else 0.0])
+        hi = max([*highs, float(tau_all.max()) if tau_all.size else 1.0])
+        pad = 0.06 * (hi - lo)
+        extra_handles: dict[str, Any] = {}
+        for i in range(rows * 2):
+            ax = grid[i // 2, i % 2]
+            if i >= m:
+                ax.set_visible(False)
+                continue
+            for k, (r, name, colour) in enumerate(data.items):
+                if i >= r.n_cables:
+                    continue
+                applied = r["tension/applied"][:, i]
+                requested = r["tension/requested"][:, i]
+                _plot(ax, r.time, applied, color=colour, label=name, linewidth=1.0)
+                if np.nanmax(np.abs(requested - applied), initial=0.0) > 1e-9:
+                    _plot(ax, r.time, requested, color=colour, linestyle=":", linewidth=1.0,
+                          label=f"{name} requested")
+                    extra_handles.setdefault("requested (outside bounds)", ax.lines[-1])
+                bmin, bmax = float(r.tension_min[i]), float(r.tension_max[i])
+                if k == 0 or bmin != float(data.runs[0].tension_min[i]) or bmax != float(
+                        data.runs[0].tension_max[i]):
+                    bound_colour = "0.25" if k == 0 else colour
+                    for b in (bmin, bmax):
+                        line = ax.axhline(b, color=bound_colour, linestyle="-.", linewidth=0.9,
+                                          zorder=1)
+                    extra_handles.setdefault("tension bounds", line)
+            ax.set_ylim(lo - pad, hi + pad)
+            ax.set_title(f"cable {i + 1}", loc="left", pad=2)
+            if i % 2 == 0:
+                ax.set_ylabel("τ [N]")
+        for c in range(2):
+            last = max(i for i in range(m) if i % 2 == c) if m > c else None
+            if last is not None:
+                grid[last // 2, c].set_xlabel("t [s]")
+                grid[last // 2, c].xaxis.set_tick_params(labelbottom=True)
+        handles = [grid[0, 0].lines[0] if False else None]  # placeholder for typing
+        handles = []
+        names: list[str] = []
+        for r, name, colour in data.items:
+            from matplotlib.lines import Line2D
+
+            handles.append(Line2D([], [], color=colour, linewidth=1.3))
+            names.append(f"{name} (applied)")
+        from matplotlib.lines import Line2D
+
+        for key, artist in extra_handles.items():
+            handles.append(Line2D([], [], color="0.25" if key == "tension bounds" else "0.4",
+                                  linestyle=artist.get_linestyle(), linewidth=1.0))
+            names.append(key)
+        _figure_legend(fig, handles, names)
+        fig.suptitle(f"Cable tensions — {data.title}")
+        return fig
+
+
+def allocation_residual(runs: Sequence[RunResults],
+                        labels: Sequence[str] | None = None) -> Figure:
+    """Wrench residual ||W τ_applied - U|| of the allocation against time, log scale.
+
+    The dotted line of each run's colour is the feasibility tolerance
+    1e-6 (1 + ||U||) of the results format.
+    """
+    with figure_style():
+        data = _prepare(runs, labels)
+        fig = _new_figure(3.6)
+        ax = fig.subplots()
+        positive = False
+        unit = data.runs[0].units.get("allocation/residual", "N")
+        for r, name, colour in data.items:
+            res = r["allocation/residual"]
+            positive = positive or bool(np.any(res > 0))
+            _plot(ax, r.time, res, mode="max", color=colour, label=name, linewidth=1.0)
+            tol = 1e-6 * (1.0 + np.linalg.norm(r["control/wrench"], axis=1))
+            _plot(ax, r.time, tol, color=colour, linestyle=":", linewidth=0.9,
+                  label=f"{name}: tolerance 10⁻⁶(1 + ‖U‖)")
+        if positive:
+            ax.set_yscale("log", nonpositive="mask")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(f"‖W τ − U‖ [{unit}]")
+        ax.set_xlim(float(data.longest.time[0]), float(data.longest.time[-1]))
+        ax.legend(loc="best", fontsize=7.5)
+        fig.suptitle(f"Allocation residual — {data.title}")
+        return fig
+
+
+def allocation_time(runs: Sequence[RunResults], labels: Sequence[str] | None = None) -> Figure:
+    """Allocation time per control step (µs): against time, and its distribution.
+
+    Left: median of each 1 % of the run, with the band from the bin's minimum to
+    maximum. Right: histogram on a log axis, with the median (solid) and p99
+    (dashed) stored in the file's metrics.
+    """
+    with figure_style():
+        data = _prepare(runs, labels)
+        fig = _new_figure(3.8)
+        left, right = fig.subplots(1, 2, width_ratios=(1.6, 1.0))
+        all_us = np.concatenate([r["allocation/solve_time"] * 1e6 for r in data.runs])
+        all_us = all_us[np.isfinite(all_us) & (all_us > 0)]
+        lo = float(all_us.min()) if all_us.size else 0.1
+        hi = float(all_us.max()) if all_us.size else 10.0
+        edges = np.geomspace(lo * 0.9, hi * 1.1 if hi > lo else lo * 2, 60)
+        for r, name, colour in data.items:
+            us = r["allocation/solve_time"] * 1e6
+            n = us.shape[0]
+            nbins = min(100, n)
+            width = max(1, n // nbins)
+            nb = n // width
+            blocks = us[: nb * width].reshape(nb, width)
+            tb = r.time[: nb * width].reshape(nb, width).mean(axis=1)
+            left.fill_between(tb, blocks.min(axis=1), blocks.max(axis=1), color=colour,
+                              alpha=0.18, linewidth=0)
+            left.plot(tb, np.median(blocks, axis=1), color=colour, label=name)
+            right.hist(us[np.isfinite(us) & (us > 0)], bins=edges, histtype="step", color=colour,
+                       linewidth=1.2, label=name)
+            med = r.metrics.get("solve_time_median")
+            p99 = r.metrics.get("solve_time_p99")
+            if med is not None:
+                right.axvline(float(med) * 1e6, color=colour, linewidth=1.0)
+            if p99 is not None:
+                right.axvline(float(p99) * 1e6, color=colour, linewidth=1.0, linestyle="--")
+        left.set_yscale("log")
+        left.set_xlabel("t [s]")
+        left.set_ylabel("allocation time per step [µs]")
+        left.set_xlim(float(data.longest.time[0]), float(data.longest.time[-1]))
+        left.legend(loc="best")
+        right.set_xscale("log")
+        right.set_xlabel("allocation time per step [µs]")
+        right.set_ylabel("steps")
+        right.set_title("solid: median, dashed: p99", fontsize=8)
+        fig.suptitle(f"Allocation time — {data.title}")
+        return fig
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One report figure.
+
+    Attributes
+    ----------
+    name : str
+        File stem, e.g. ``"translational_tracking"``.
+    build : callable
+        ``build(runs, labels) -> Figure``.
+    caption : str
+        Caption for the report.
+    """
+
+    name: str
+    build: Callable[[Sequence[RunResults], Sequence[str] | None], Figure]
+    caption: str
+
+
+FIGURES: tuple[FigureSpec, ...] = (
+    FigureSpec("translational_tracking", translational_tracking,
+               "Translational motion x, y, z against the reference (paper Fig. 2 / 5); the inset "
+               "zooms on the largest deviation."),
+    FigureSpec("rotational_tracking", rotational_tracking,
+               "Rotational motion φx, φy, φz against the reference (paper Fig. 3 / 6); the inset "
+               "zooms on the largest deviation."),
+    FigureSpec("path_3d", path_3d,
+               "Path of the platform centre against the reference path (paper Fig. 4 / 7)."),
+    FigureSpec("tracking_error", tracking_error,
+               "Tracking error |X − X_d| per coordinate, log scale (upper envelope of long "
+               "series)."),
+    FigureSpec("cable_tensions", cable_tensions,
+               "Applied cable tensions with the tension bounds; dotted: requested tension where "
+               "the allocator asked for more than the cable can give."),
+    FigureSpec("allocation_residual", allocation_residual,
+               "Wrench residual of the applied tensions, with the feasibility tolerance."),
+    FigureSpec("allocation_time", allocation_time,
+               "Allocation time per control step: over the run (median per bin, min-max band) "
+               "and its distribution."),
+)
+"""Every report figure, in report order."""
+
+
+def make_figures(runs: Sequence[RunResults],
+                 labels: Sequence[str] | None = None) -> dict[str, Figure]:
+    """Build every figure of :data:`FIGURES`, keyed by name."""
+    return {spec.name: spec.build(runs, labels) for spec in FIGURES}
+
+
+def render(fig: Figure, fmt: str) -> bytes:
+    """The figure as PNG or SVG bytes, byte-identical for identical input.
+
+    Parameters
+    ----------
+    fig : Figure
+        A figure of this module.
+    fmt : {"png", "svg"}
+        Output format.
+    """
+    import io
+
+    metadata: dict[str, Any]
+    if fmt == "png":
+        metadata = {"Software": None}
+    elif fmt == "svg":
+        metadata = {"Date": None, "Creator": None}
+    else:
+        raise ValueError(f"unsupported figure format {fmt!r}")
+    buf = io.BytesIO()
+    with figure_style():
+        fig.savefig(buf, format=fmt, dpi=PNG_DPI, metadata=metadata, facecolor="white")
+    return buf.getvalue()
+
+
+def save_figure(fig: Figure, stem: Path, formats: Sequence[str] = ("png", "svg")) -> list[Path]:
+    """Write ``fig`` as ``stem.png`` and ``stem.svg``; returns the paths written."""
+    out = []
+    for fmt in formats:
+        path = stem.with_suffix(f".{fmt}")
+        path.write_bytes(render(fig, fmt))
+        out.append(path)
+    return out

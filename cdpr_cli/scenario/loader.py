@@ -1,0 +1,536 @@
+"""Read a scenario file into a validated :class:`~cdpr_cli.scenario.models.Scenario`.
+
+Every problem is reported at once as :class:`~cdpr_cli.errors.Issue` items of a
+:class:`~cdpr_cli.errors.ScenarioError`, each with the line and column of the
+offending YAML node. To get there the YAML is composed into nodes and built into
+plain Python data by hand, recording the position of every mapping key and value
+and every sequence item under its path; pydantic's error locations are then
+walked through the data to find the node.
+
+PyYAML quirks handled here: duplicate keys (PyYAML keeps the last one silently)
+are rejected, and ``1e-3`` (no dot, a string to YAML 1.1) reads as a float.
+
+No numpy here: ``cdpr validate`` must stay fast.
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import yaml
+from pydantic import TypeAdapter, ValidationError
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+
+from cdpr_cli.errors import Issue, ScenarioError
+from cdpr_cli.scenario import models
+from cdpr_cli.scenario.models import (
+    SEMANTIC_ERROR,
+    AllocatorConfig,
+    Initial,
+    Robot,
+    Scenario,
+    Segment,
+    cross_problems,
+)
+
+__all__ = ["SET_FILE", "LoadedScenario", "ScenarioLoader", "load_scenario", "load_scenario_text",
+           "parse_yaml"]
+
+SET_FILE = "--set"
+"""``Issue.file`` of problems that come from a ``--set`` override."""
+
+Path = tuple[Any, ...]
+"""A path into the data: mapping keys and list indices."""
+Position = tuple[int, int]
+"""1-based (line, col) of a node; (0, 0) when unknown."""
+
+
+class ScenarioLoader(yaml.SafeLoader):
+    """SafeLoader that also reads ``1e-3`` and ``1.0e5`` as floats.
+
+    YAML 1.1's float pattern needs a dot and a signed exponent; scientific
+    notation without them would silently become a string.
+    """
+
+
+ScenarioLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+@dataclass
+class _Positions:
+    """Where each node of the built data came from."""
+
+    values: dict[Path, Position] = field(default_factory=dict)
+    keys: dict[Path, Position] = field(default_factory=dict)
+
+
+def _pos(node: Node) -> Position:
+    return node.start_mark.line + 1, node.start_mark.column + 1
+
+
+_MERGE = "tag:yaml.org,2002:merge"
+
+
+class _Builder:
+    """Build plain data from a YAML node tree, recording positions and duplicate keys."""
+
+    def __init__(self, loader: ScenarioLoader, file: str) -> None:
+        self.loader = loader
+        self.file = file
+        self.positions = _Positions()
+        self.issues: list[Issue] = []
+        self._active: set[int] = set()  # nodes being built, to catch recursive aliases
+
+    def build(self, node: Node, path: Path) -> Any:
+        self.positions.values.setdefault(path, _pos(node))
+        if isinstance(node, ScalarNode):
+            return self.loader.construct_object(node, deep=True)
+        if id(node) in self._active:
+            self._issue(node, path, "recursive alias")
+            return None
+        self._active.add(id(node))
+        try:
+            if isinstance(node, SequenceNode):
+                return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
+            if isinstance(node, MappingNode):
+                return self._mapping(node, path)
+            return self.loader.construct_object(node, deep=True)
+        finally:
+            self._active.discard(id(node))
+
+    def _mapping(self, node: MappingNode, path: Path) -> dict[Any, Any]:
+        first: dict[Any, Position] = {}
+        for knode, _ in node.value:
+            if knode.tag == _MERGE or not isinstance(knode, ScalarNode):
+                continue
+            key = self.loader.construct_object(knode)
+            if key in first:
+                line, col = first[key]
+                self._issue(knode, (*path, key), f"duplicate key {key!r} (first given at line "
+                                                 f"{line}, col {col}); give each key once")
+            else:
+                first[key] = _pos(knode)
+        # Merge keys (<<: *anchor) come first and explicit keys override them, as in YAML.
+        self.loader.flatten_mapping(node)
+        out: dict[Any, Any] = {}
+        for knode, vnode in node.value:
+            if not isinstance(knode, ScalarNode):
+                self._issue(knode, path, "mapping keys must be plain names")
+                continue
+            key = self.loader.construct_object(knode)
+            try:
+                hash(key)
+            except TypeError:
+                self._issue(knode, path, "mapping keys must be plain names")
+                continue
+            self.positions.keys[(*path, key)] = _pos(knode)
+            self.positions.values.pop((*path, key), None)  # the last duplicate wins
+            out[key] = self.build(vnode, (*path, key))
+        return out
+
+    def _issue(self, node: Node, path: Path, message: str) -> None:
+        line, col = _pos(node)
+        self.issues.append(Issue(self.file, line, col, _dotted(path), message))
+
+
+def _yaml_issue(file: str, exc: yaml.YAMLError) -> Issue:
+    """A YAML syntax error as an Issue at its position."""
+    if isinstance(exc, yaml.MarkedYAMLError):
+        mark = exc.problem_mark or exc.context_mark
+        text = " ".join(p for p in (exc.context, exc.problem) if p) or str(exc)
+        if exc.context_mark is not None and exc.problem_mark is not None and exc.context:
+            text = f"{exc.problem} ({exc.context} at line {exc.context_mark.line + 1})"
+        line, col = (mark.line + 1, mark.column + 1) if mark is not None else (0, 0)
+        return Issue(file, line, col, "", f"YAML syntax error: {text}")
+    if isinstance(exc, yaml.reader.ReaderError):
+        return Issue(file, 0, 0, "", f"not readable as YAML text: {exc.reason}")
+    return Issue(file, 0, 0, "", f"YAML error: {exc}")
+
+
+def parse_yaml(text: str, file: str = "<string>") -> tuple[Any, _Positions, list[Issue]]:
+    """Parse YAML text into plain data, node positions and issues (syntax, duplicates).
+
+    Parameters
+    ----------
+    text : str
+        The YAML document.
+    file : str
+        Name used in the issues.
+
+    Returns
+    -------
+    data : Any
+        The document as dicts, lists and scalars; ``None`` if empty or unparsable.
+    positions : _Positions
+        1-based (line, col) of each value and key, by path.
+    issues : list of Issue
+        Problems found; data is ``None`` after a syntax error.
+    """
+    loader = ScenarioLoader(text)
+    builder = _Builder(loader, file)
+    try:
+        root = loader.get_single_node()
+        data = None if root is None else builder.build(root, ())
+        builder.positions.values.setdefault((), (1, 1))  # an empty file
+    except yaml.YAMLError as exc:
+        return None, builder.positions, [*builder.issues, _yaml_issue(file, exc)]
+    finally:
+        loader.dispose()
+    return data, builder.positions, builder.issues
+
+
+# --- overrides ---------------------------------------------------------------------------------
+
+
+def _apply_overrides(
+    data: Any, overrides: Sequence[str]
+) -> tuple[Any, list[tuple[Path, str]], list[Issue]]:
+    """Apply ``a.b.c=VALUE`` overrides (VALUE is YAML) to the data, before validation.
+
+    Missing mappings along the path are created; list items are addressed by index.
+    Returns the new data, the (path, override) pairs applied and the issues of
+    malformed overrides.
+    """
+    if data is None:
+        data = {}
+    paths: list[tuple[Path, str]] = []
+    issues: list[Issue] = []
+    for text in overrides:
+        key, sep, raw = text.partition("=")
+        key = key.strip()
+        parts = key.split(".")
+        if not sep or not key or any(not p for p in parts):
+            issues.append(Issue(SET_FILE, 0, 0, key, f"malformed override {text!r}: expected "
+                                                     "dotted.key=VALUE, e.g. simulation.dt=0.002"))
+            continue
+        value, _, bad = parse_yaml(raw, SET_FILE)
+        if bad:
+            problem = "; ".join(i.message for i in bad)
+            issues.append(Issue(SET_FILE, 0, 0, key, f"value of {text!r} is not valid: {problem}"))
+            continue
+        error, path = _set_path(data, parts, value)
+        if error:
+            issues.append(Issue(SET_FILE, 0, 0, key, f"cannot apply {text!r}: {error}"))
+        else:
+            paths.append((path, text))
+    return data, paths, issues
+
+
+def _set_path(data: Any, parts: list[str], value: Any) -> tuple[str, Path]:
+    """Set ``value`` at ``parts`` inside ``data`` in place; return (error or "", real path)."""
+    if not isinstance(data, dict):
+        return "the scenario is not a mapping", ()
+    cur: Any = data
+    path: list[Any] = []
+    for i, part in enumerate(parts):
+        last = i == len(parts) - 1
+        where = ".".join(parts[:i]) or "the top level"
+        if isinstance(cur, dict):
+            if last:
+                cur[part] = value
+            else:
+                if part not in cur or cur[part] is None:
+                    cur[part] = {}  # e.g. --set noise.pose_std=... without a noise section
+                cur = cur[part]
+            path.append(part)
+        elif isinstance(cur, list):
+            if not re.fullmatch(r"-?[0-9]+", part):
+                return f"{where} is a list: use an index, not {part!r}", ()
+            idx = int(part)
+            if not -len(cur) <= idx < len(cur):
+                return f"index {idx} out of range: {where} has {len(cur)} items", ()
+            idx %= len(cur)
+            if last:
+                cur[idx] = value
+            else:
+                cur = cur[idx]
+            path.append(idx)
+        else:
+            return f"{where} is a single value, not a mapping or a list", ()
+    return "", tuple(path)
+
+
+# --- pydantic errors to issues -----------------------------------------------------------------
+
+
+def _dotted(path: Sequence[Any]) -> str:
+    return ".".join(str(p) for p in path)
+
+
+def _locate(data: Any, loc: Sequence[Any]) -> tuple[Path, Any, Any]:
+    """Walk a pydantic ``loc`` through the data.
+
+    Union member tags in ``loc`` (a discriminated union's ``type`` value, or the
+    name of a member when the node is a list or scalar) are not in the data and
+    are skipped. A name missing from a mapping is a missing key: the walk stops there.
+
+    Returns
+    -------
+    path : tuple
+        Real path of the deepest node reached.
+    missing : Any
+        The key missing from that mapping, or None.
+    node : Any
+        The data at ``path``.
+    """
+    cur = data
+    path: list[Any] = []
+    for el in loc:
+        if isinstance(cur, dict):
+            try:
+                present = el in cur
+            except TypeError:
+                present = False
+            if present:
+                path.append(el)
+                cur = cur[el]
+            elif cur.get("type") == el:
+                continue
+            else:
+                return tuple(path), el, cur
+        elif isinstance(cur, list) and isinstance(el, int) and 0 <= el < len(cur):
+            path.append(el)
+            cur = cur[el]
+    return tuple(path), None, cur
+
+
+def _known_keys() -> list[str]:
+    """Every field name of the scenario models, for "did you mean" hints."""
+    names: set[str] = set()
+    for obj in vars(models).values():
+        if isinstance(obj, type) and issubclass(obj, models.BaseModel):
+            names.update(obj.model_fields)
+    from cdpr_cli.allocation.registry import ALLOCATORS
+
+    for spec in ALLOCATORS.values():
+        names.update(spec.options.model_fields)
+    return sorted(names)
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _message(etype: str, msg: str, ctx: dict[str, Any], value: Any, key: Any) -> str:
+    """Reword pydantic's messages for people editing a YAML file."""
+    if etype == "missing":
+        return f"missing required key {key!r}"
+    if etype == "extra_forbidden":
+        hint = difflib.get_close_matches(str(key), _known_keys(), n=1, cutoff=0.75)
+        return f"unknown key {key!r}" + (f"; did you mean {hint[0]!r}?" if hint else "")
+    if etype == "union_tag_invalid":
+        return (f"unknown type {ctx.get('tag')!r}; expected one of "
+                f"{ctx.get('expected_tags')}")
+    if etype == "union_tag_not_found":
+        return f"missing key {ctx.get('discriminator', 'type')!r}".replace("''", "'")
+    if etype == "literal_error":
+        return f"must be {ctx.get('expected')}, got {_short(value)}"
+    if etype == "finite_number":
+        return f"must be a finite number, got {_short(value)}"
+    if etype in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<",
+              "less_than_equal": "<="}[etype]
+        bound = next(iter(ctx.values()), "?")
+        return f"must be {op} {bound}, got {_short(value)}"
+    if etype in ("model_type", "dict_type", "model_attributes_type"):
+        return f"must be a mapping of keys, got {_short(value)}"
+    if etype == "list_type":
+        return f"must be a list, got {_short(value)}"
+    if etype == "string_type":
+        return f"must be a string, got {_short(value)}"
+    if etype in ("float_type", "float_parsing"):
+        return f"must be a number, got {_short(value)}"
+    if etype in ("int_type", "int_from_float", "int_parsing"):
+        return f"must be an integer, got {_short(value)}"
+    return msg
+
+
+def _issues_from_errors(
+    file: str, errors: list[Any], data: Any, positions: _Positions,
+    overridden: list[tuple[Path, str]],
+) -> list[Issue]:
+    """Turn pydantic errors into positioned issues, one per path (union branches merged)."""
+    flat: list[tuple[tuple[Any, ...], str, str, dict[str, Any], Any]] = []
+
+    def flatten(errs: Sequence[Any], prefix: tuple[Any, ...]) -> None:
+        for e in errs:
+            ctx = e.get("ctx") or {}
+            loc = (*prefix, *e["loc"])
+            if e["type"] == SEMANTIC_ERROR:
+                for sub, msg in ctx.get("problems", []):
+                    flat.append(((*loc, *sub), "semantic", msg, {}, None))
+                flatten(ctx.get("errors", []), loc)
+            else:
+                flat.append((loc, e["type"], e["msg"], ctx, e.get("input")))
+
+    flatten(errors, ())
+
+    merged: dict[tuple[str, str, Position], list[str]] = {}
+    for loc, etype, msg, ctx, value in flat:
+        path, missing, node = _locate(data, loc)
+        if etype in ("union_tag_invalid", "union_tag_not_found") and isinstance(node, dict):
+            if "type" in node:
+                path, missing = (*path, "type"), None
+            else:
+                missing = "type"
+        key = missing if missing is not None else (path[-1] if path else None)
+        text = _message(etype, msg, ctx, value, key)
+        full = (*path, missing) if missing is not None else path
+        where: tuple[str, Position]
+        # The last override covering this path is the one that set it.
+        origin = next((o for p, o in reversed(overridden) if full[: len(p)] == p), None)
+        if origin is not None:
+            where = (SET_FILE, (0, 0))
+            text += f" (from --set {origin})"
+        elif etype == "extra_forbidden" and path in positions.keys:
+            where = (file, positions.keys[path])
+        else:
+            where = (file, positions.values.get(path, (0, 0)))
+        slot = (where[0], _dotted(full), where[1])
+        if text not in merged.setdefault(slot, []):
+            merged[slot].append(text)
+    return [Issue(f, line, col, path, "; or ".join(texts))
+            for (f, path, (line, col)), texts in merged.items()]
+
+
+_TRAJECTORY = TypeAdapter(list[Segment])
+
+
+def _valid_or_none(validate: Any, value: Any) -> Any:
+    try:
+        return validate(value)
+    except ValidationError:
+        return None
+
+
+def _partial_problems(data: Any) -> list[tuple[tuple[Any, ...], str]]:
+    """Cross-section problems among the sections that are valid on their own."""
+    if not isinstance(data, dict):
+        return []
+    return cross_problems(
+        _valid_or_none(Robot.model_validate, data.get("robot")),
+        _valid_or_none(Initial.model_validate, data.get("initial")),
+        _valid_or_none(_TRAJECTORY.validate_python, data.get("trajectory")),
+        _valid_or_none(AllocatorConfig.model_validate, data.get("allocator")),
+    )
+
+
+# --- public API --------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class LoadedScenario:
+    """A validated scenario and where it came from.
+
+    Attributes
+    ----------
+    path : str
+        The file as given (``"<string>"`` for text).
+    text : str
+        The YAML as given, before overrides.
+    model : Scenario
+        The validated scenario, overrides applied, defaults filled.
+    overrides : tuple of str
+        The ``--set`` overrides applied, as given.
+    """
+
+    path: str
+    text: str
+    model: Scenario
+    overrides: tuple[str, ...] = ()
+
+    def resolved_json(self) -> str:
+        """JSON of the validated scenario with every default filled in."""
+        return self.model.model_dump_json()
+
+
+def load_scenario_text(
+    text: str, file: str = "<string>", overrides: Sequence[str] = ()
+) -> LoadedScenario:
+    """Validate scenario YAML text.
+
+    Parameters
+    ----------
+    text : str
+        The YAML document.
+    file : str
+        Name used in issues.
+    overrides : sequence of str
+        ``dotted.key=VALUE`` items (VALUE parsed as YAML) applied before validation;
+        list items are addressed by index, e.g. ``robot.cables.0.base=[0,2,0]``.
+
+    Returns
+    -------
+    LoadedScenario
+
+    Raises
+    ------
+    ScenarioError
+        With every problem found, each at its line and column.
+    """
+    overrides = tuple(overrides)
+    data, positions, issues = parse_yaml(text, file)
+    if data is None and issues:  # a syntax error: nothing to validate
+        raise ScenarioError(issues)
+    if data is None and not overrides:
+        raise ScenarioError([Issue(file, 1, 1, "", "the file is empty; a scenario is a mapping "
+                                                   "that starts with `schema_version: 1`")])
+    data, overridden, set_issues = _apply_overrides(data, overrides)
+    issues += set_issues
+    try:
+        model = Scenario.model_validate(data)
+    except ValidationError as exc:
+        errors: list[dict[str, Any]] = [dict(e) for e in exc.errors(include_url=False)]
+        # Cross-section checks run only when everything else is valid; run them on the
+        # valid sections too, so that a file's problems all come out at once.
+        if not any(e["type"] == SEMANTIC_ERROR and not e["loc"] for e in errors):
+            extra = _partial_problems(data)
+            if extra:
+                errors.append({"type": SEMANTIC_ERROR, "loc": (), "msg": "",
+                               "ctx": {"problems": extra}})
+        issues += _issues_from_errors(file, errors, data, positions, overridden)
+        raise ScenarioError(issues) from None
+    if issues:
+        raise ScenarioError(issues)
+    return LoadedScenario(path=file, text=text, model=model, overrides=overrides)
+
+
+def load_scenario(path: str | os.PathLike[str], overrides: Sequence[str] = ()) -> LoadedScenario:
+    """Read and validate a scenario file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The YAML file.
+    overrides : sequence of str
+        ``dotted.key=VALUE`` items applied before validation, see :func:`load_scenario_text`.
+
+    Raises
+    ------
+    ScenarioError
+        With every problem found; a file that cannot be read is one issue at 0:0.
+    """
+    file = os.fspath(path)
+    try:
+        with open(file, encoding="utf-8") as fh:
+            text = fh.read()
+    except FileNotFoundError:
+        raise ScenarioError([Issue(file, 0, 0, "", "no such file")]) from None
+    except IsADirectoryError:
+        raise ScenarioError([Issue(file, 0, 0, "", "is a directory, not a file")]) from None
+    except PermissionError:
+        raise ScenarioError([Issue(file, 0, 0, "", "permission denied")]) from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError([Issue(file, 0, 0, "", f"not UTF-8 text ({exc.reason} at byte "
+                                                    f"{exc.start})")]) from None
+    return load_scenario_text(text, file=file, overrides=overrides)

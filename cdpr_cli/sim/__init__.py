@@ -1,0 +1,1 @@
+"""Closed-loop simulation: plant integrator, SMC + allocator loop, runner, sweeps."""

@@ -1,0 +1,163 @@
+"""The compiled closed loop: measure, SMC, allocate, clip, integrate; one chunk per call.
+
+Sample k holds the true state at ``t_k = k dt``, the reference at ``t_k``, the
+control computed at ``t_k`` and the tension applied over ``[t_k, t_k+1)``. The
+loop is split into :func:`control_step` (everything before allocation) and
+:func:`apply_step` (everything after) so that a Python-level allocator (``qp``)
+runs the very same code around its call.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from cdpr_cli._clock import monotonic_ns
+from cdpr_cli.allocation.bvls import BvlsWork
+from cdpr_cli.allocation.compiled import allocate_compiled
+from cdpr_cli.allocation.status import residual_norm
+from cdpr_cli.control import SmcGains, smc_into
+from cdpr_cli.model.geometry import wrench_matrix_into
+from cdpr_cli.sim.disturbance import disturbance_into
+from cdpr_cli.sim.integrators import Plant, Rk4Work, rk4_step
+from cdpr_cli.trajectory import evaluate_into
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+class Setup(NamedTuple):
+    """Everything constant over a run, in kernel form (units of the scenario: SI, rad)."""
+
+    plant: Plant
+    gains: SmcGains
+    trajectory: FloatArray  # segment table of cdpr_cli.trajectory
+    disturbances: FloatArray  # term table of cdpr_cli.sim.disturbance
+    pose_std: FloatArray  # (6,)
+    velocity_std: FloatArray  # (6,)
+    tension_min: FloatArray  # (m,) N
+    tension_max: FloatArray  # (m,) N
+    reference: FloatArray  # (m,) allocator reference tension, N
+    allocator: int  # registry code
+    max_iter: int
+    dt: float  # s
+    substeps: int
+    box_min: FloatArray  # (3,) the platform centre must stay inside, m
+    box_max: FloatArray
+
+
+class Chunk(NamedTuple):
+    """Per-sample outputs of a chunk of n samples (the datasets of the results file)."""
+
+    time: FloatArray  # (n,)
+    pose: FloatArray  # (n, 6) true state
+    velocity: FloatArray
+    measured_pose: FloatArray
+    measured_velocity: FloatArray
+    reference_pose: FloatArray
+    reference_velocity: FloatArray
+    reference_acceleration: FloatArray
+    sliding_surface: FloatArray
+    wrench: FloatArray  # U
+    disturbance: FloatArray  # H
+    tension_requested: FloatArray  # (n, m)
+    tension_applied: FloatArray
+    residual: FloatArray  # (n,) ||W(X_meas) tau_applied - U||
+    status: IntArray  # (n,) allocator status bits
+    solve_time: FloatArray  # (n,) s
+
+
+def make_chunk(n: int, m: int) -> Chunk:
+    """Output buffers for ``n`` samples of a robot with ``m`` cables."""
+    z6 = [np.zeros((n, 6)) for _ in range(10)]
+    return Chunk(np.zeros(n), *z6, np.zeros((n, m)), np.zeros((n, m)), np.zeros(n),
+                 np.zeros(n, np.int64), np.zeros(n))
+
+
+class Noise(NamedTuple):
+    """Standard-normal draws for a chunk, from the run's seeded generators."""
+
+    disturbance: FloatArray  # (n, R, 6)
+    pose: FloatArray  # (n, 6)
+    velocity: FloatArray  # (n, 6)
+
+
+class Scratch(NamedTuple):
+    W: FloatArray  # (6, m) at the measured pose
+    R: FloatArray
+    a: FloatArray  # (6,)
+    clock: IntArray  # (2,)
+    rk4: Rk4Work
+    alloc: BvlsWork
+
+
+@numba.njit(cache=True)
+def control_step(setup: Setup, i: int, t: float, X: FloatArray, V: FloatArray, noise: Noise,
+                 out: Chunk, scr: Scratch) -> None:
+    """Record the state, measure, evaluate reference and SMC; leaves W(X_meas) in ``scr.W``."""
+    out.time[i] = t
+    for a in range(6):
+        out.pose[i, a] = X[a]
+        out.velocity[i, a] = V[a]
+        out.measured_pose[i, a] = X[a] + setup.pose_std[a] * noise.pose[i, a]
+        out.measured_velocity[i, a] = V[a] + setup.velocity_std[a] * noise.velocity[i, a]
+    evaluate_into(setup.trajectory, t, out.reference_pose[i], out.reference_velocity[i],
+                  out.reference_acceleration[i])
+    p = setup.plant
+    smc_into(setup.gains, p.mass, p.inertia, p.gravity, out.measured_pose[i],
+             out.measured_velocity[i], out.reference_pose[i], out.reference_velocity[i],
+             out.reference_acceleration[i], out.sliding_surface[i], out.wrench[i], scr.a)
+    wrench_matrix_into(out.measured_pose[i], p.base, p.platform, scr.W, scr.R)
+    disturbance_into(setup.disturbances, t, noise.disturbance[i], out.disturbance[i])
+
+
+@numba.njit(cache=True)
+def apply_step(setup: Setup, i: int, X: FloatArray, V: FloatArray, out: Chunk,
+               scr: Scratch, integrate: bool) -> bool:
+    """Clip the request, record the residual, integrate one control period.
+
+    Returns False when the new state is non-finite or the centre left the box.
+    """
+    m = setup.tension_max.shape[0]
+    for j in range(m):
+        # a cable cannot push, a winch saturates
+        out.tension_applied[i, j] = min(max(out.tension_requested[i, j], 0.0),
+                                        setup.tension_max[j])
+    out.residual[i] = residual_norm(scr.W, out.wrench[i], out.tension_applied[i])
+    if not integrate:
+        return True
+    h = setup.dt / setup.substeps
+    for _ in range(setup.substeps):
+        rk4_step(setup.plant, X, V, out.tension_applied[i], out.disturbance[i], h, scr.rk4)
+    for a in range(6):
+        if not (np.isfinite(X[a]) and np.isfinite(V[a])):
+            return False
+    for a in range(3):
+        if X[a] < setup.box_min[a] or X[a] > setup.box_max[a]:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def run_chunk(setup: Setup, k0: int, n: int, n_total: int, X: FloatArray, V: FloatArray,
+              noise: Noise, out: Chunk, scr: Scratch) -> tuple[int, bool]:
+    """Simulate samples ``k0 .. k0+n-1`` of ``n_total`` with a compiled allocator.
+
+    ``X`` and ``V`` (6,) are the state at ``t_k0`` on entry and at the next
+    sample on return. Returns ``(samples written, diverged)``.
+    """
+    for i in range(n):
+        k = k0 + i
+        control_step(setup, i, k * setup.dt, X, V, noise, out, scr)
+        t0 = monotonic_ns(scr.clock)
+        out.status[i] = allocate_compiled(setup.allocator, scr.W, out.wrench[i],
+                                          setup.tension_min, setup.tension_max,
+                                          setup.reference, out.tension_requested[i],
+                                          scr.alloc, setup.max_iter)
+        out.solve_time[i] = (monotonic_ns(scr.clock) - t0) * 1e-9
+        if not apply_step(setup, i, X, V, out, scr, k + 1 < n_total):
+            return i + 1, True
+    return n, False

@@ -1,0 +1,345 @@
+"""Run a scenario: build the kernel inputs, loop over chunks, stream the results.
+
+``simulate(scenario, sink)`` is the engine; ``run_scenario(loaded, output)`` writes
+an HDF5 results file; ``simulate_in_memory(scenario)`` returns arrays (library use).
+Randomness comes from ``numpy.random.SeedSequence(scenario.seed)``, one child
+stream per noise source, so results do not depend on the chunk size.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cdpr_cli.allocation.batch import reference_tension
+from cdpr_cli.allocation.compiled import CODE_PINV
+from cdpr_cli.allocation.registry import get_allocator
+from cdpr_cli.allocation.status import RESIDUAL_RTOL, STATUS_RESIDUAL, is_feasible
+
+if TYPE_CHECKING:
+    from cdpr_cli.scenario.loader import LoadedScenario
+    from cdpr_cli.scenario.models import Scenario
+    from cdpr_cli.sim.loop import Chunk, Setup
+
+FloatArray = NDArray[np.float64]
+Progress = Callable[[int, int], None]
+
+COMPLETE, DIVERGED, INTERRUPTED = "complete", "diverged", "interrupted"
+DEFAULT_CHUNK = 10_000
+
+
+class Sink(Protocol):
+    """Where samples go: :class:`~cdpr_cli.io.writer.ResultsWriter` or memory."""
+
+    def append(self, chunk: Chunk, n: int, feasible: NDArray[np.bool_]) -> None: ...
+
+
+def frame_box(scenario: Scenario) -> tuple[FloatArray, FloatArray]:
+    """Box (m) the platform centre must stay in: the frame, else the base points' bounding
+    box enlarged on every side by its own diagonal (suspended robots hang below theirs)."""
+    frame = scenario.robot.frame
+    if frame is not None:
+        return np.array(frame.min, dtype=float), np.array(frame.max, dtype=float)
+    base = np.array([c.base for c in scenario.robot.cables], dtype=float)
+    lo, hi = base.min(axis=0), base.max(axis=0)
+    diag = float(np.linalg.norm(hi - lo))
+    return lo - diag, hi + diag
+
+
+def robot_arrays(scenario: Scenario) -> dict[str, Any]:
+    """The robot as arrays: base/platform points (m), mass (kg), inertia, bounds (N), gravity."""
+    robot = scenario.robot
+    m = len(robot.cables)
+    lo, hi = robot.tension.bounds(m)
+    return {
+        "base_points": np.array([c.base for c in robot.cables], dtype=float),
+        "platform_points": np.array([c.platform for c in robot.cables], dtype=float),
+        "mass": float(robot.platform.mass),
+        "inertia": np.array(robot.platform.inertia_matrix(), dtype=float),
+        "tension_min": np.array(lo, dtype=float),
+        "tension_max": np.array(hi, dtype=float),
+        "gravity": np.array(scenario.gravity, dtype=float),
+    }
+
+
+def allocator_choice(scenario: Scenario, override: str | None) -> tuple[str, dict[str, Any]]:
+    """Method name and validated options; an override keeps the scenario's options only
+    when it names the same method (options are method-specific)."""
+    method = override or scenario.allocator.method
+    spec = get_allocator(method)
+    if method == scenario.allocator.method:
+        return method, scenario.allocator.options_model().model_dump()
+    return method, spec.options().model_dump()
+
+
+def n_samples(scenario: Scenario) -> int:
+    """``N = round(duration / dt) + 1``."""
+    return int(round(scenario.duration / scenario.simulation.dt)) + 1
+
+
+def build_setup(scenario: Scenario, allocator: str | None = None) -> tuple[Setup, str,
+                                                                           dict[str, Any]]:
+    """Kernel inputs of a scenario; returns ``(setup, method, options)``."""
+    from cdpr_cli.control import SWITCHING, SmcGains
+    from cdpr_cli.sim.disturbance import disturbance_table
+    from cdpr_cli.sim.integrators import Plant
+    from cdpr_cli.sim.loop import Setup
+    from cdpr_cli.trajectory import Trajectory
+
+    arrays = robot_arrays(scenario)
+    method, options = allocator_choice(scenario, allocator)
+    spec = get_allocator(method)
+    lo, hi = arrays["tension_min"], arrays["tension_max"]
+    ctrl = scenario.controller
+    noise = scenario.noise
+    box_min, box_max = frame_box(scenario)
+    inertia = arrays["inertia"]
+    setup = Setup(
+        plant=Plant(arrays["mass"], inertia, np.linalg.inv(inertia), arrays["gravity"],
+                    arrays["base_points"], arrays["platform_points"]),
+        gains=SmcGains(np.array(ctrl.C, dtype=float), np.array(ctrl.alpha, dtype=float),
+                       SWITCHING[ctrl.switching], float(ctrl.boundary_layer)),
+        trajectory=Trajectory.from_scenario(scenario).table,
+        disturbances=disturbance_table([d.model_dump() for d in scenario.disturbances]),
+        pose_std=np.array(noise.pose_std if noise else np.zeros(6), dtype=float),
+        velocity_std=np.array(noise.velocity_std if noise else np.zeros(6), dtype=float),
+        tension_min=lo, tension_max=hi,
+        reference=reference_tension(method, options, lo, hi),
+        allocator=CODE_PINV if method == "pinv" else spec.code,
+        max_iter=int(options.get("max_iter", 100)),
+        dt=float(scenario.simulation.dt), substeps=int(scenario.simulation.substeps),
+        box_min=box_min, box_max=box_max,
+    )
+    return setup, method, options
+
+
+@dataclass
+class Metrics:
+    """Run metrics accumulated chunk by chunk (bounded memory but for solve times)."""
+
+    n: int = 0
+    sq: FloatArray = field(default_factory=lambda: np.zeros(6))
+    me: FloatArray = field(default_factory=lambda: np.zeros(6))
+    bound_violations: int = 0
+    infeasible_steps: int = 0
+    residual_violations: int = 0
+    max_tension_step: float = 0.0
+    last_tension: FloatArray | None = None
+    solve_times: list[FloatArray] = field(default_factory=list)
+
+    def update(self, c: Chunk, n: int, lo: FloatArray, hi: FloatArray) -> None:
+        """Fold the first ``n`` samples of chunk ``c`` in."""
+        if n == 0:
+            return
+        e = c.pose[:n] - c.reference_pose[:n]
+        self.n += n
+        self.sq += np.sum(e * e, axis=0)
+        self.me = np.maximum(self.me, np.max(np.abs(e), axis=0))
+        req = c.tension_requested[:n]
+        self.bound_violations += int(np.sum(np.any((req < lo) | (req > hi), axis=1)))
+        self.infeasible_steps += int(np.sum((c.status[:n] & STATUS_RESIDUAL) != 0))
+        unorm = np.linalg.norm(c.wrench[:n], axis=1)
+        self.residual_violations += int(np.sum(c.residual[:n] > RESIDUAL_RTOL * (1 + unorm)))
+        tau = c.tension_applied[:n]
+        if self.last_tension is not None:
+            tau = np.vstack([self.last_tension, tau])
+        if tau.shape[0] > 1:
+            self.max_tension_step = max(self.max_tension_step,
+                                        float(np.max(np.abs(np.diff(tau, axis=0)))))
+        self.last_tension = c.tension_applied[n - 1].copy()
+        self.solve_times.append(c.solve_time[:n].copy())
+
+    def result(self) -> dict[str, Any]:
+        """The ``metrics/*`` datasets of the results file."""
+        st = np.concatenate(self.solve_times) if self.solve_times else np.zeros(1)
+        return {
+            "rmse": np.sqrt(self.sq / max(self.n, 1)),
+            "me": self.me.copy(),
+            "bound_violations": self.bound_violations,
+            "infeasible_steps": self.infeasible_steps,
+            "residual_violations": self.residual_violations,
+            "max_tension_step": self.max_tension_step,
+            "solve_time_median": float(np.median(st)),
+            "solve_time_p99": float(np.percentile(st, 99)),
+        }
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """What a run did.
+
+    Attributes
+    ----------
+    status : str
+        ``complete``, ``diverged`` or ``interrupted``.
+    n_samples, n_planned : int
+        Samples computed and planned.
+    metrics : dict
+        As stored under ``metrics/`` (rmse and me per DOF in m and rad).
+    elapsed : float
+        Wall time of the loop, s.
+    startup : float
+        Time to compile or load the kernels, s.
+    method : str
+        Allocator used.
+    path : Path or None
+        The results file, when one was written.
+    """
+
+    status: str
+    n_samples: int
+    n_planned: int
+    metrics: dict[str, Any]
+    elapsed: float
+    startup: float
+    method: str
+    path: Path | None = None
+
+
+def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
+             progress: Progress | None = None, chunk_size: int = DEFAULT_CHUNK
+             ) -> RunSummary:
+    """Run the closed loop of ``scenario``, appending samples to ``sink``.
+
+    Ctrl-C (KeyboardInterrupt) between chunks ends the run with status
+    ``interrupted``; the samples computed so far are kept.
+    """
+    from cdpr_cli.allocation.bvls import make_bvls_work
+    from cdpr_cli.sim.disturbance import n_random_terms
+    from cdpr_cli.sim.integrators import make_rk4_work
+    from cdpr_cli.sim.loop import Noise, Scratch, make_chunk, run_chunk
+
+    setup, method, options = build_setup(scenario, allocator)
+    spec = get_allocator(method)
+    m = setup.tension_max.shape[0]
+    total = n_samples(scenario)
+    n_rand = n_random_terms(setup.disturbances)
+    streams = [np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(3)]
+    noisy = bool(np.any(setup.pose_std) or np.any(setup.velocity_std))
+    scr = Scratch(np.zeros((6, m)), np.zeros((3, 3)), np.zeros(6), np.zeros(2, np.int64),
+                  make_rk4_work(m), make_bvls_work(m))
+    X = np.array(scenario.initial.pose, dtype=float)
+    V = np.array(scenario.initial.velocity, dtype=float)
+    size = min(chunk_size, total)
+    out = make_chunk(size, m)
+    metrics = Metrics()
+    qp = None
+    if not spec.compiled:
+        from cdpr_cli.allocation.qp import QpAllocator
+
+        qp = QpAllocator(m, solver=options["solver"], max_iter=setup.max_iter)
+    empty = Noise(np.zeros((0, max(n_rand, 1), 6)), np.zeros((0, 6)), np.zeros((0, 6)))
+    t0 = time.perf_counter()
+    run_chunk(setup, 0, 0, total, X, V, empty, out, scr)  # compile, or load from cache
+    startup = time.perf_counter() - t0
+    status = COMPLETE
+    done = 0
+    t0 = time.perf_counter()
+    try:
+        while done < total:
+            n = min(size, total - done)
+            noise = Noise(
+                streams[0].standard_normal((n, max(n_rand, 1), 6)) if n_rand
+                else np.zeros((n, 1, 6)),
+                streams[1].standard_normal((n, 6)) if noisy else np.zeros((n, 6)),
+                streams[2].standard_normal((n, 6)) if noisy else np.zeros((n, 6)),
+            )
+            if qp is None:
+                written, diverged = run_chunk(setup, done, n, total, X, V, noise, out, scr)
+            else:
+                written, diverged = _python_chunk(setup, done, n, total, X, V, noise, out, scr,
+                                                  qp)
+            sink.append(out, written, is_feasible(out.status[:written]))
+            metrics.update(out, written, setup.tension_min, setup.tension_max)
+            done += written
+            if progress is not None:
+                progress(done, total)
+            if diverged:
+                status = DIVERGED
+                break
+    except KeyboardInterrupt:
+        status = INTERRUPTED
+    return RunSummary(status, done, total, metrics.result(), time.perf_counter() - t0, startup,
+                      method)
+
+
+def _python_chunk(setup: Setup, k0: int, n: int, total: int, X: FloatArray, V: FloatArray,
+                  noise: Any, out: Chunk, scr: Any, qp: Any) -> tuple[int, bool]:
+    """The loop of :func:`~cdpr_cli.sim.loop.run_chunk` around a Python-level allocator.
+
+    A KeyboardInterrupt inside leaves the samples before it recorded: the
+    partial chunk is appended by the caller through ``out`` and ``written``.
+    """
+    from cdpr_cli.sim.loop import apply_step, control_step
+
+    for i in range(n):
+        k = k0 + i
+        control_step(setup, i, k * setup.dt, X, V, noise, out, scr)
+        t0 = time.perf_counter_ns()
+        out.status[i] = qp(scr.W, out.wrench[i], setup.tension_min, setup.tension_max,
+                           setup.reference, out.tension_requested[i])
+        out.solve_time[i] = (time.perf_counter_ns() - t0) * 1e-9
+        if not apply_step(setup, i, X, V, out, scr, k + 1 < total):
+            return i + 1, True
+    return n, False
+
+
+class MemorySink:
+    """Collects samples in memory (for library use and tests)."""
+
+    def __init__(self) -> None:
+        self.parts: list[dict[str, NDArray[Any]]] = []
+
+    def append(self, chunk: Chunk, n: int, feasible: NDArray[np.bool_]) -> None:
+        """Copy the first ``n`` samples."""
+        part = {name: np.array(getattr(chunk, name)[:n]) for name in chunk._fields}
+        part["feasible"] = np.array(feasible[:n])
+        self.parts.append(part)
+
+    def arrays(self) -> dict[str, NDArray[Any]]:
+        """All samples, concatenated per field (names of :class:`~cdpr_cli.sim.loop.Chunk`)."""
+        if not self.parts:
+            return {}
+        return {k: np.concatenate([p[k] for p in self.parts]) for k in self.parts[0]}
+
+
+def simulate_in_memory(scenario: Scenario, *, allocator: str | None = None,
+                       chunk_size: int = DEFAULT_CHUNK
+                       ) -> tuple[RunSummary, dict[str, NDArray[Any]]]:
+    """Run ``scenario`` and return its summary and all samples as arrays."""
+    sink = MemorySink()
+    summary = simulate(scenario, sink, allocator=allocator, chunk_size=chunk_size)
+    return summary, sink.arrays()
+
+
+def run_scenario(loaded: LoadedScenario, output: Path, *, allocator: str | None = None,
+                 progress: Progress | None = None, chunk_size: int = DEFAULT_CHUNK
+                 ) -> RunSummary:
+    """Run a loaded scenario and write its ``cdpr-results`` HDF5 file at ``output``.
+
+    The file appears at ``output`` only when complete (or finished as
+    interrupted/diverged); an exception that is not an interrupt still saves
+    the samples computed, with status ``interrupted``, before it propagates.
+    """
+    from cdpr_cli.io.writer import ResultsWriter
+
+    scenario = loaded.model
+    method, _ = allocator_choice(scenario, allocator)
+    attrs = {"seed": scenario.seed, "name": scenario.name, "allocator": method,
+             "dt": float(scenario.simulation.dt)}
+    with ResultsWriter(Path(output), n_samples(scenario), len(scenario.robot.cables), attrs,
+                       loaded.text, loaded.resolved_json(), robot_arrays(scenario)) as writer:
+        try:
+            summary = simulate(scenario, writer, allocator=allocator, progress=progress,
+                               chunk_size=chunk_size)
+        except Exception:
+            writer.finish(INTERRUPTED, {})
+            raise
+        path = writer.finish(summary.status, summary.metrics)
+    return RunSummary(**{**summary.__dict__, "path": path})
