@@ -15,10 +15,14 @@ from cdpr_cli.errors import Issue, ScenarioError
 from cdpr_cli.scenario.loader import SET_FILE, load_scenario, load_scenario_text
 from cdpr_cli.scenario.models import (
     CircleSegment,
+    ConstantDisturbance,
     Initial,
     LineSegment,
     Platform,
+    RandomDisturbance,
     Scenario,
+    SineDisturbance,
+    StepDisturbance,
     Tension,
     rotation_matrix,
     trajectory_problems,
@@ -88,6 +92,8 @@ def test_case2_is_case1_plus_disturbances_and_noise() -> None:
     assert two.controller == one.controller
     assert [d.type for d in two.disturbances] == ["sine", "step", "constant", "random"]
     sine, step, const, rand = two.disturbances
+    assert isinstance(sine, SineDisturbance) and isinstance(step, StepDisturbance)
+    assert isinstance(const, ConstantDisturbance) and isinstance(rand, RandomDisturbance)
     assert sine.amplitude == (2, 2, 2, 0.1, 0.1, 0.1) and sine.frequency == 0.5
     assert step.at == 8.0 and step.value == (3, 0, 0, 0, 0, 0)
     assert (const.start, const.stop, const.value) == (12.0, 14.0, (0, 1, 0, 0, 0, 0))

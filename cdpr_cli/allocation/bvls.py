@@ -228,6 +228,156 @@ def null_space(W: FloatArray, wk: BvlsWork) -> int:
 
 
 @numba.njit(cache=True)
+def _minnorm_from_qr(wk: BvlsWork, p: int, m: int, rank: int, b: FloatArray,
+                     out: FloatArray) -> None:
+    """``out = W+ b`` from the factorisation left by :func:`null_space` (needs rank == p)."""
+    # W^T P = Q R  =>  W = P R^T Q^T: solve R^T y = P^T b, then out = Q [y; 0]
+    Wt = wk.Wt
+    for j in range(rank):
+        s = b[wk.permn[j]]
+        for c in range(j):
+            s -= Wt[c, j] * out[c]
+        out[j] = s / Wt[j, j]
+    for j in range(rank, m):
+        out[j] = 0.0
+    apply_q(wk.Vn, wk.betan, rank, m, out)
+
+
+@numba.njit(cache=True)
+def dual_projection(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+                    ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int) -> int:
+    """Project ``ref`` onto ``{tau : W tau = U, lo <= tau <= hi}`` when that set is not empty.
+
+    Goldfarb-Idnani dual active-set method (Math. Programming 27, 1983) with the
+    identity Hessian, in null-space coordinates ``tau = tau_t + N y``, ``tau_t =
+    ref + W+ (U - W ref)`` (the nearest point of the affine set) and N an
+    orthonormal basis of null(W): minimise ``0.5 ||y||^2`` subject to
+    ``+-N_j y <= e``. Being dual, it starts from the unconstrained optimum and
+    needs no feasible point, so it settles feasible problems without BVLS.
+
+    Returns 0 when solved (``out`` holds the answer), 1 when the set is empty
+    (U is out of reach), 2 when W is rank-deficient or the iteration cap was hit.
+    """
+    p, m = W.shape
+    d = null_space(W, wk)
+    rank = m - d
+    if rank < p:
+        return 2
+    # tau_t = ref + W+ (U - W ref)
+    for r in range(p):
+        s = U[r]
+        for j in range(m):
+            s -= W[r, j] * ref[j]
+        wk.r[r] = s
+    _minnorm_from_qr(wk, p, m, rank, wk.r, out)
+    inside = True
+    for j in range(m):
+        out[j] += ref[j]
+        if out[j] < lo[j] or out[j] > hi[j]:
+            inside = False
+    if inside or d == 0:
+        return 0 if inside else 1
+    N, y, z, act, u, G = wk.N, wk.lam, wk.p, wk.ws, wk.mu, wk.Lw
+    rvec, nrm = wk.lt, wk.Qw  # nrm[i] = normal of active constraint i
+    scale = 0.0
+    for j in range(m):
+        scale = max(scale, abs(lo[j]), abs(hi[j]), abs(out[j]))
+    tol = 1e-12 * (1.0 + scale)
+    for k in range(d):
+        y[k] = 0.0
+    na = 0
+    for _ in range(max_iter):
+        # most violated constraint: id j (upper bound of cable j) or m + j (lower)
+        worst = tol
+        cp = -1
+        for j in range(m):
+            t = out[j]
+            for k in range(d):
+                t += N[j, k] * y[k]
+            if t - hi[j] > worst:
+                worst, cp = t - hi[j], j
+            elif lo[j] - t > worst:
+                worst, cp = lo[j] - t, m + j
+        if cp < 0:
+            for j in range(m):
+                t = out[j]
+                for k in range(d):
+                    t += N[j, k] * y[k]
+                out[j] = min(max(t, lo[j]), hi[j])
+            return 0
+        jp = cp if cp < m else cp - m
+        sp = 1.0 if cp < m else -1.0
+        viol = worst
+        up = 0.0
+        while True:
+            # r = (Na^T Na)^-1 Na^T n_p, z = n_p - Na r  (Cholesky of the small Gram matrix)
+            for i in range(na):
+                s = 0.0
+                for k in range(d):
+                    s += nrm[i, k] * sp * N[jp, k]
+                rvec[i] = s
+                for i2 in range(i + 1):
+                    g = 0.0
+                    for k in range(d):
+                        g += nrm[i, k] * nrm[i2, k]
+                    G[i, i2] = g
+            for i in range(na):  # in-place Cholesky, lower triangle
+                for i2 in range(i + 1):
+                    s = G[i, i2]
+                    for k in range(i2):
+                        s -= G[i, k] * G[i2, k]
+                    G[i, i2] = np.sqrt(s) if i == i2 else s / G[i2, i2]
+            for i in range(na):
+                s = rvec[i]
+                for k in range(i):
+                    s -= G[i, k] * rvec[k]
+                rvec[i] = s / G[i, i]
+            for i in range(na - 1, -1, -1):
+                s = rvec[i]
+                for k in range(i + 1, na):
+                    s -= G[k, i] * rvec[k]
+                rvec[i] = s / G[i, i]
+            zz = 0.0
+            for k in range(d):
+                s = sp * N[jp, k]
+                for i in range(na):
+                    s -= nrm[i, k] * rvec[i]
+                z[k] = s
+                zz += s * s
+            t1 = np.inf
+            drop = -1
+            for i in range(na):
+                if rvec[i] > 1e-14 and u[i] / rvec[i] < t1:
+                    t1 = u[i] / rvec[i]
+                    drop = i
+            t2 = viol / zz if zz > 1e-24 else np.inf
+            t = min(t1, t2)
+            if t == np.inf:
+                return 1
+            if t2 < np.inf:
+                for k in range(d):
+                    y[k] -= t * z[k]
+                viol -= t * zz
+            for i in range(na):
+                u[i] -= t * rvec[i]
+            up += t
+            if t2 <= t1:
+                for k in range(d):
+                    nrm[na, k] = sp * N[jp, k]
+                u[na] = up
+                act[na] = cp
+                na += 1
+                break
+            for i in range(drop, na - 1):  # partial step: drop the blocking constraint
+                act[i] = act[i + 1]
+                u[i] = u[i + 1]
+                for k in range(d):
+                    nrm[i, k] = nrm[i + 1, k]
+            na -= 1
+    return 2
+
+
+@numba.njit(cache=True)
 def project_nearest(W: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArray,
                     x: FloatArray, wk: BvlsWork, max_iter: int) -> int:
     """Move the feasible ``x`` to the point of ``{x + N lam} within bounds`` nearest ``ref``.
@@ -353,6 +503,10 @@ def bvls_nearest(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     ``1e-6 (1 + ||U||)`` (the wrench is out of reach), ``STATUS_MAX_ITER``.
     """
     unorm = np.sqrt(np.sum(U * U))
+    if dual_projection(W, U, lo, hi, ref, out, wk, max_iter) == 0 and (
+        residual_norm(W, U, out) <= RESIDUAL_RTOL * (1.0 + unorm)
+    ):
+        return STATUS_OK  # U is reachable: its minimisers are exactly {W tau = U} in bounds
     status = bvls_phase1(W, U, lo, hi, out, wk, max_iter, 1e-13 * (1.0 + unorm))
     status |= project_nearest(W, lo, hi, ref, out, wk, max_iter)
     if residual_norm(W, U, out) > RESIDUAL_RTOL * (1.0 + unorm):

@@ -1,10 +1,99 @@
-"""`cdpr run` (under construction)."""
+"""``cdpr run SCENARIO``: simulate a scenario and write its HDF5 results file."""
 
 from __future__ import annotations
 
+import signal
+import time
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
 import typer
 
+from cdpr_cli.cli.common import (
+    DEBUG_OPTION,
+    EXIT_FAILED_RUN,
+    err,
+    progress_bar,
+    reported_errors,
+)
 
-def command() -> None:
-    """Not available yet."""
-    raise typer.Exit(2)
+EXIT_INTERRUPTED = 130
+
+
+def _sigterm(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt  # a terminated run saves what it computed, like Ctrl-C
+
+
+class _LazyProgress:
+    """A progress bar that appears only once the run has taken more than a second."""
+
+    def __init__(self, label: str, enabled: bool) -> None:
+        self.label, self.enabled = label, enabled
+        self.start = time.perf_counter()
+        self.bar: Any = None
+        self.task: Any = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None and time.perf_counter() - self.start > 1.0:
+            self.bar = progress_bar(total, self.label)
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=total)
+        if self.bar is not None:
+            self.bar.update(self.task, completed=done)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def command(
+    scenario: Path = typer.Argument(..., help="Scenario YAML file."),
+    output: Path | None = typer.Option(
+        None, "-o", "--output", help="Results file (default results/<name>.h5)."
+    ),
+    allocator: str | None = typer.Option(
+        None, "--allocator", "-a", help="Override the scenario's allocator (bvls, nullspace, ...)."
+    ),
+    overrides: list[str] = typer.Option(
+        [], "--set", help="Override a field before validation, e.g. simulation.dt=0.002."
+    ),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
+    debug: bool = DEBUG_OPTION,
+) -> None:
+    """Simulate SCENARIO and write an HDF5 results file; print ME/RMSE per DOF."""
+    with reported_errors(debug):
+        from cdpr_cli.allocation.registry import get_allocator
+        from cdpr_cli.scenario.loader import load_scenario
+
+        loaded = load_scenario(scenario, overrides)
+        if allocator is not None:
+            get_allocator(allocator)
+        out = output or Path("results") / f"{loaded.model.name}.h5"
+
+        from cdpr_cli.report.summary import run_table
+        from cdpr_cli.sim.runner import DIVERGED, INTERRUPTED, run_scenario
+
+        progress = _LazyProgress(f"{loaded.model.name}", enabled=not quiet)
+        previous = signal.signal(signal.SIGTERM, _sigterm)
+        try:
+            summary = run_scenario(loaded, out, allocator=allocator, progress=progress)
+        finally:
+            progress.close()
+            signal.signal(signal.SIGTERM, previous)
+        if summary.startup > 1.0:
+            err(f"compiled the simulation kernels in {summary.startup:.1f} s "
+                "(cached for the next runs)")
+        rate = summary.n_samples / summary.elapsed if summary.elapsed > 0 else float("inf")
+        err(f"{summary.status}: {summary.n_samples}/{summary.n_planned} samples with "
+            f"{summary.method} in {summary.elapsed:.2f} s ({rate:,.0f} steps/s) -> {summary.path}")
+        print(run_table(summary))
+        if summary.status == DIVERGED:
+            err("the run diverged (non-finite state or the platform left the frame box); "
+                "the samples up to there are saved")
+            raise typer.Exit(EXIT_FAILED_RUN)
+        if summary.status == INTERRUPTED:
+            err("interrupted; the samples computed so far are saved")
+            raise typer.Exit(EXIT_INTERRUPTED)

@@ -1,10 +1,170 @@
-"""`cdpr workspace` (under construction)."""
+"""`cdpr workspace`: map the wrench-feasible (or wrench-closure) workspace of a scenario.
+
+Parses flags, calls :mod:`cdpr_cli.workspace`, reports. The numeric stack
+(numba, h5py, matplotlib) is imported inside the command body only.
+"""
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+from typing import Any
+
 import typer
 
+from cdpr_cli.cli.common import DEBUG_OPTION, EXIT_FAILED_RUN, EXIT_OK, progress_bar, reported_errors
 
-def command() -> None:
-    """Not available yet."""
-    raise typer.Exit(2)
+PROGRESS_MIN_POSES = 250_000
+"""Maps with at least this many poses show a progress bar on stderr."""
+
+
+def command(
+    scenario: Path = typer.Argument(..., help="Scenario YAML file.", show_default=False),
+    resolution: str | None = typer.Option(
+        None, "--resolution", help="Largest grid step in m: R or rx,ry,rz "
+        "[default: workspace.resolution, 0.05]."),
+    bounds: str | None = typer.Option(
+        None, "--bounds", help="Box to map, m: \"x0,y0,z0,x1,y1,z1\" [default: workspace.bounds, "
+        "else the robot's frame]."),
+    orientations: str | None = typer.Option(
+        None, "--orientations", help="Orientation set, rad: \"a,b,c;d,e,f\" (phi_x,phi_y,phi_z "
+        "each); a position counts if feasible for all [default: 0,0,0]."),
+    wrench_box: str | None = typer.Option(
+        None, "--wrench-box", help="Half-widths of the required wrench box around gravity "
+        "compensation: fx,fy,fz (N),mx,my,mz (N m) [default: zero, the static workspace]."),
+    criterion: str | None = typer.Option(
+        None, "--criterion", help="wrench_feasible (bounded tensions) or wrench_closure "
+        "(positive null vector, bounds ignored) [default: wrench_feasible]."),
+    jobs: int = typer.Option(1, "--jobs", "-j", help="Threads for the map; the result does not "
+                             "depend on it."),
+    output: Path | None = typer.Option(
+        None, "--output", "-o", help="HDF5 output [default: results/ws-<scenario name>.h5]."),
+    plots: Path | None = typer.Option(None, "--plots", help="Write figures (PNG) to this folder."),
+    path: bool = typer.Option(False, "--path", help="Also check the scenario's reference path "
+                              "sample by sample; exit 1 if it is infeasible somewhere."),
+    set_: list[str] = typer.Option(  # noqa: B008
+        [], "--set", help="Override a scenario field before validation, e.g. "
+        "workspace.resolution=0.1 (repeatable)."),
+    debug: bool = DEBUG_OPTION,
+) -> None:
+    """Map where the robot can hold its platform within the tension limits.
+
+    Prints the feasible volume (m^3), the fraction of the grid and margin
+    statistics on stdout; writes the map to an HDF5 file.
+    """
+    with reported_errors(debug):
+        code = _run(scenario, resolution=resolution, bounds=bounds, orientations=orientations,
+                    wrench_box=wrench_box, criterion=criterion, jobs=jobs, output=output,
+                    plots=plots, check_path=path, overrides=set_)
+    raise typer.Exit(code)
+
+
+def _run(scenario: Path, *, resolution: str | None, bounds: str | None,
+         orientations: str | None, wrench_box: str | None, criterion: str | None, jobs: int,
+         output: Path | None, plots: Path | None, check_path: bool,
+         overrides: list[str]) -> int:
+    from cdpr_cli.errors import Issue, ScenarioError
+    from cdpr_cli.scenario.loader import load_scenario
+    from cdpr_cli.workspace.settings import grid_size_issue, resolve_settings
+
+    if jobs < 1:
+        raise ScenarioError([Issue("--jobs", 0, 0, "jobs", f"must be >= 1, got {jobs}")])
+    loaded = load_scenario(scenario, overrides=overrides)
+    settings = resolve_settings(loaded, bounds=bounds, resolution=resolution,
+                                orientations=orientations, wrench_box=wrench_box,
+                                criterion=criterion)
+
+    import numpy as np
+
+    from cdpr_cli.workspace.grid import MAX_POINTS, build_grid, compute_map, grid_shape
+    from cdpr_cli.workspace.robot import WorkspaceRobot
+
+    shape = grid_shape(settings.lower, settings.upper, settings.resolution)
+    n_poses = int(np.prod(shape)) * len(settings.orientations)
+    if n_poses > MAX_POINTS:
+        raise ScenarioError([grid_size_issue(loaded, settings, n_poses, MAX_POINTS,
+                                             resolution is not None)])
+    model = loaded.model
+    robot = WorkspaceRobot.from_scenario(model)
+    grid = build_grid(settings.lower, settings.upper, settings.resolution)
+    half = np.asarray(settings.wrench_box)
+    from cdpr_cli.workspace.grid import numba_threads
+
+    with numba_threads(jobs) as used:
+        if used < jobs:
+            print(f"note: --jobs {jobs} reduced to {used} (threads available)", file=sys.stderr)
+        wmap = _compute_with_progress(compute_map, robot, grid, settings, half, used, n_poses)
+        path_check = None
+        if check_path:
+            from cdpr_cli.workspace.path import check_path as run_path_check
+
+            path_check = run_path_check(model, robot, half)
+
+    from cdpr_cli.workspace.io import write_workspace
+
+    out = output if output is not None else Path("results") / f"ws-{model.name}.h5"
+    written = write_workspace(out, wmap, scenario_text=loaded.text, scenario_name=model.name,
+                              path_check=path_check)
+    figures: list[Path] = []
+    if plots is not None:
+        from cdpr_cli.workspace.plots import write_plots
+
+        frame = model.robot.frame
+        box = None if frame is None else (frame.min, frame.max)
+        figures = write_plots(plots, wmap, robot, frame=box, path_check=path_check,
+                              title=model.name)
+    _report(model.name, wmap, settings, written, figures, path_check)
+    if path_check is not None and not path_check.all_feasible:
+        return EXIT_FAILED_RUN
+    return EXIT_OK
+
+
+def _compute_with_progress(compute_map: Any, robot: Any, grid: Any, settings: Any, half: Any,
+                           jobs: int, n_poses: int) -> Any:
+    bar = progress_bar(n_poses, "workspace", enabled=n_poses >= PROGRESS_MIN_POSES)
+    kwargs = {"criterion": settings.criterion, "half_widths": half, "jobs": jobs}
+    if bar is None:
+        return compute_map(robot, grid, settings.orientations, **kwargs)
+    with bar:
+        task = bar.add_task("workspace map", total=n_poses)
+
+        def progress(done: int, total: int) -> None:
+            bar.update(task, completed=done)
+
+        return compute_map(robot, grid, settings.orientations, progress=progress, **kwargs)
+
+
+def _report(name: str, wmap: Any, settings: Any, written: Path, figures: list[Path],
+            path_check: Any) -> None:
+    s = wmap.summary()
+    nx, ny, nz = wmap.grid.shape
+    hx, hy, hz = wmap.grid.spacing
+    unit = "N" if wmap.criterion == "wrench_feasible" else "(dimensionless)"
+    lines = [
+        f"workspace of {name}: {wmap.criterion}, grid {nx} x {ny} x {nz} = {s['n_points']:,} "
+        f"points (spacing {hx:.4g} x {hy:.4g} x {hz:.4g} m, bounds from {settings.bounds_from}), "
+        f"{s['n_orientations']} orientation(s)",
+        f"feasible volume: {s['feasible_volume']:.6g} m^3 ({100 * s['feasible_fraction']:.2f} % "
+        f"of the grid, {s['n_feasible']:,} points)",
+        f"margin {unit}, moments divided by L = {wmap.moment_length:.4g} m, worst orientation per "
+        f"point: min {s['margin_min']:.6g}, median {s['margin_median']:.6g}, "
+        f"max {s['margin_max']:.6g}",
+        f"computed {wmap.margin.size:,} poses in {s['elapsed']:.3g} s "
+        f"({s['poses_per_second']:,.0f} poses/s, {s['jobs']} job(s)); "
+        f"{s['n_rank_deficient']} rank-deficient, {s['n_boundary']} within the boundary band "
+        f"+-{wmap.tolerance:.3g}",
+    ]
+    if path_check is not None:
+        p = path_check.summary()
+        pose = ", ".join(f"{v:.4g}" for v in p["min_margin_pose"])
+        first = p["first_infeasible_time"]
+        lines.append(
+            f"path: {p['n_samples']:,} samples, "
+            + ("feasible at every sample" if first is None else
+               f"INFEASIBLE at {p['n_infeasible']:,} samples, first at t = {first:.6g} s")
+            + f"; min margin {p['min_margin']:.6g} N at t = {p['min_margin_time']:.6g} s, "
+            f"pose ({pose})")
+    lines.append(f"wrote {written}")
+    if figures:
+        lines.append(f"figures: {', '.join(str(f) for f in figures)}")
+    print("\n".join(lines), flush=True)

@@ -77,6 +77,8 @@ _STYLE: dict[str, Any] = {
 
 _DOF_LABELS = ("$x$", "$y$", "$z$", r"$\phi_x$", r"$\phi_y$", r"$\phi_z$")
 _DOF_UNITS = ("m", "m", "m", "rad", "rad", "rad")
+_ERR_LABELS = ("$|e_x|$", "$|e_y|$", "$|e_z|$", r"$|e_{\phi_x}|$", r"$|e_{\phi_y}|$",
+               r"$|e_{\phi_z}|$")
 
 
 @contextmanager
@@ -178,87 +180,116 @@ def _plot(ax: Axes, t: NDArray[Any], y: NDArray[Any], mode: str = "minmax",
 
 
 def _figure_legend(fig: Figure, handles: list[Any], labels: list[str]) -> None:
-    fig.legend(handles, labels, loc="outside upper center", ncols=min(len(labels), 4),
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4),
                frameon=False)
 
 
 # -- tracking with a zoomed inset ------------------------------------------------------
-def _zoom_window(data: _Runs, j: int) -> tuple[float, float, RunResults] | None:
-    """Time window around the largest deviation of DOF ``j`` over all runs."""
-    best: tuple[float, RunResults, int] | None = None
-    for r in data.runs:
+_DEV_LABELS = ("$x - x_d$", "$y - y_d$", "$z - z_d$", r"$\phi_x - \phi_{x,d}$",
+               r"$\phi_y - \phi_{y,d}$", r"$\phi_z - \phi_{z,d}$")
+
+
+def deviation_window(runs: Sequence[RunResults], j: int) -> tuple[float, float, float] | None:
+    """Time window around the largest deviation |X_j - X_d,j| over all runs.
+
+    The window covers the contiguous stretch where the largest deviation of any run
+    stays above 30 % of its peak, widened by a quarter on each side; it spans at
+    least 50 samples (or 2 % of the run) and at most a quarter of the run.
+
+    Returns
+    -------
+    (t0, t1, t_peak) : tuple of float, or None
+        In s; ``None`` when every deviation is zero or non-finite.
+    """
+    longest = max(runs, key=lambda r: r.n_samples)
+    n = longest.n_samples
+    env = np.zeros(n)
+    for r in runs:
         e = np.abs(r.error[:, j])
-        if not np.any(np.isfinite(e)):
-            continue
-        k = int(np.nanargmax(e))
-        if best is None or e[k] > best[0]:
-            best = (float(e[k]), r, k)
-    if best is None or best[0] <= 0.0:
+        env[: e.shape[0]] = np.fmax(env[: e.shape[0]], np.nan_to_num(e, nan=0.0, posinf=0.0))
+    k = int(np.argmax(env))
+    peak = float(env[k])
+    if not peak > 0.0:
         return None
-    dev, run, k = best
-    t = run.time
+    above = env >= 0.3 * peak
+    lo = k
+    while lo > 0 and above[lo - 1]:
+        lo -= 1
+    hi = k
+    while hi < n - 1 and above[hi + 1]:
+        hi += 1
+    t = longest.time
+    span = float(t[-1] - t[0])
+    t0, t1 = float(t[lo]), float(t[hi])
+    pad = 0.25 * (t1 - t0)
+    t0, t1 = t0 - pad, t1 + pad
+    min_half = max(25 * longest.dt, 0.01 * span)
+    max_half = 0.125 * span
+    half = min(max(0.5 * (t1 - t0), min_half), max_half)
     tk = float(t[k])
-    ref = data.longest.reference_pose[:, j]
-    tl = data.longest.time
-    span = float(tl[-1] - tl[0])
-    lo_w, hi_w = 25 * run.dt, 0.08 * span
-    chosen = lo_w
-    for w in np.geomspace(lo_w, max(hi_w, lo_w), 40):
-        sel = (tl >= tk - w) & (tl <= tk + w)
-        if sel.any() and float(np.ptp(ref[sel])) <= 6.0 * dev:
-            chosen = float(w)
-    t0 = max(tk - chosen, float(tl[0]))
-    t1 = min(tk + chosen, float(tl[-1]))
-    return t0, t1, run
+    centre = min(max(0.5 * (t0 + t1), tk - 0.8 * half), tk + 0.8 * half)  # keep the peak in
+    t0, t1 = max(centre - half, float(t[0])), min(centre + half, float(t[-1]))
+    return t0, t1, tk
+
+
+_INSET_W, _INSET_H = 0.34, 0.40
+
+
+def _inset_corner(ax: Axes, curves: Sequence[tuple[NDArray[Any], NDArray[Any]]],
+                  window: tuple[float, float]) -> list[float]:
+    """Inset bounds (axes fraction) in the corner that hides the fewest curve points."""
+    trans = ax.transData + ax.transAxes.inverted()
+    pts = np.concatenate([np.column_stack(decimate(t, y, 1500)) for t, y in curves])
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    xy = trans.transform(pts) if pts.size else np.zeros((0, 2))
+    w0, w1 = (trans.transform([[window[0], 0.0], [window[1], 0.0]])[:, 0]).tolist()
+    best: tuple[float, list[float]] | None = None
+    for x0 in (0.09, 1 - 0.015 - _INSET_W):  # room on the left for the inset's labels
+        for y0 in (1 - 0.04 - _INSET_H, 0.06):
+            inside = ((xy[:, 0] > x0 - 0.02) & (xy[:, 0] < x0 + _INSET_W + 0.02)
+                      & (xy[:, 1] > y0 - 0.05) & (xy[:, 1] < y0 + _INSET_H + 0.05))
+            score = float(np.mean(inside)) if xy.size else 0.0
+            if x0 < w1 and w0 < x0 + _INSET_W:
+                score += 0.5  # the inset would hide the zoomed stretch itself
+            if best is None or score < best[0] - 1e-12:
+                best = (score, [x0, y0, _INSET_W, _INSET_H])
+    assert best is not None
+    return best[1]
 
 
 def _add_inset(ax: Axes, data: _Runs, j: int, reference: NDArray[Any],
                t_ref: NDArray[Any]) -> Axes | None:
-    window = _zoom_window(data, j)
+    """Inset of the deviation X_j - X_d,j of every run around the largest one.
+
+    The zoomed stretch is shaded on the main axes. Showing the deviation rather
+    than the curves themselves keeps errors visible however small they are next
+    to the motion (case 1's are micrometres on a 1.5 m path).
+    """
+    window = deviation_window(data.runs, j)
     if window is None:
         return None
     t0, t1, _ = window
-    curves: list[tuple[NDArray[Any], NDArray[Any], dict[str, Any]]] = []
-    sel = (t_ref >= t0) & (t_ref <= t1)
-    curves.append((t_ref[sel], reference[sel], REFERENCE_STYLE))
+    ax.get_ylim()  # settle the autoscaled limits before measuring
+    curves = [(r.time, r.pose[:, j]) for r in data.runs] + [(t_ref, reference)]
+    bounds = _inset_corner(ax, curves, (t0, t1))
+    ax.axvspan(t0, t1, color="0.55", alpha=0.18, linewidth=0, zorder=0)
+    ins = ax.inset_axes(bounds)
+    ins.axhline(0.0, zorder=3, **REFERENCE_STYLE)
     for r, _, colour in data.items:
         s = (r.time >= t0) & (r.time <= t1)
         if s.any():
-            curves.append((r.time[s], r.pose[s, j], {"color": colour, "linewidth": 1.1}))
-    values = np.concatenate([c[1] for c in curves])
-    values = values[np.isfinite(values)]
-    if values.size == 0:
-        return None
-    lo, hi = float(values.min()), float(values.max())
-    pad = 0.12 * (hi - lo) if hi > lo else max(abs(hi), 1e-12) * 0.1
-    # put the inset in the corner where the curves are not: left/right away from the
-    # zoomed time, top/bottom where the data in that horizontal span is lower/higher
-    xl0, xl1 = ax.get_xlim()
-    centre = 0.5 * (t0 + t1)
-    right = (centre - xl0) / (xl1 - xl0) < 0.5
-    x_frac = (0.60, 0.98) if right else (0.02, 0.40)
-    span_lo = xl0 + x_frac[0] * (xl1 - xl0)
-    span_hi = xl0 + x_frac[1] * (xl1 - xl0)
-    yl0, yl1 = ax.get_ylim()
-    in_span = np.concatenate([
-        r.pose[(r.time >= span_lo) & (r.time <= span_hi), j] for r in data.runs
-    ] + [reference[(t_ref >= span_lo) & (t_ref <= span_hi)]])
-    in_span = in_span[np.isfinite(in_span)]
-    mid = 0.5 * (yl0 + yl1)
-    top = in_span.size == 0 or float(np.mean(in_span > mid)) < 0.5
-    bounds = [x_frac[0], 0.52 if top else 0.08, x_frac[1] - x_frac[0], 0.40]
-    ins = ax.inset_axes(bounds)
-    for tt, yy, style in curves:
-        ins.plot(tt, yy, **style)
+            tt, yy = decimate(r.time[s], r.error[s, j])
+            ins.plot(tt, yy, color=colour, linewidth=1.1)
     ins.set_xlim(t0, t1)
-    ins.set_ylim(lo - pad, hi + pad)
+    ins.set_ylabel(f"{_DEV_LABELS[j]} [{_DOF_UNITS[j]}]", fontsize=7, labelpad=1)
     ins.tick_params(labelsize=6.5, length=2, pad=1.5)
     ins.yaxis.get_offset_text().set_fontsize(6.5)
     ins.xaxis.get_offset_text().set_fontsize(6.5)
     ins.grid(True, linewidth=0.4)
     ins.set_facecolor("white")
     ins.set_zorder(5)
-    ax.indicate_inset_zoom(ins, edgecolor="0.35", alpha=0.9, linewidth=0.8)
+    for spine in ins.spines.values():
+        spine.set_edgecolor("0.35")
     return ins
 
 
@@ -333,12 +364,11 @@ def path_3d(runs: Sequence[RunResults], labels: Sequence[str] | None = None) -> 
         pts = np.concatenate([r.pose[:, :3] for r in data.runs] + [ref[:, :3]])
         pts = pts[np.all(np.isfinite(pts), axis=1)]
         lo, hi = pts.min(axis=0), pts.max(axis=0)
-        centre, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo)) * 1.05 + 1e-9
+        centre = 0.5 * (lo + hi)
         ranges = np.maximum(hi - lo, 0.25 * float(np.max(hi - lo))) * 1.05 + 1e-9
         for set_lim, c, h in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, ranges / 2,
                                  strict=True):
             set_lim(c - h, c + h)
-        del half
         ax.set_box_aspect(tuple(float(v) for v in ranges))
         ax.view_init(elev=22, azim=-58)
         ax.legend(loc="upper left", frameon=True)
@@ -361,7 +391,7 @@ def tracking_error(runs: Sequence[RunResults], labels: Sequence[str] | None = No
                 _plot(ax, r.time, np.abs(r.error[:, j]), mode="max", color=colour, label=name,
                       linewidth=0.9)
             ax.set_yscale("log", nonpositive="mask")
-            ax.set_ylabel(f"|e| of {_DOF_LABELS[j]} [{_DOF_UNITS[j]}]")
+            ax.set_ylabel(f"{_ERR_LABELS[j]} [{_DOF_UNITS[j]}]")
             ax.set_xlim(float(data.longest.time[0]), float(data.longest.time[-1]))
         for ax in grid[-1]:
             ax.set_xlabel("t [s]")
@@ -426,16 +456,13 @@ def cable_tensions(runs: Sequence[RunResults], labels: Sequence[str] | None = No
             if last is not None:
                 grid[last // 2, c].set_xlabel("t [s]")
                 grid[last // 2, c].xaxis.set_tick_params(labelbottom=True)
-        handles = [grid[0, 0].lines[0] if False else None]  # placeholder for typing
-        handles = []
-        names: list[str] = []
-        for r, name, colour in data.items:
-            from matplotlib.lines import Line2D
-
-            handles.append(Line2D([], [], color=colour, linewidth=1.3))
-            names.append(f"{name} (applied)")
         from matplotlib.lines import Line2D
 
+        handles: list[Any] = []
+        names: list[str] = []
+        for _, name, colour in data.items:
+            handles.append(Line2D([], [], color=colour, linewidth=1.3))
+            names.append(f"{name} (applied)")
         for key, artist in extra_handles.items():
             handles.append(Line2D([], [], color="0.25" if key == "tension bounds" else "0.4",
                                   linestyle=artist.get_linestyle(), linewidth=1.0))
@@ -449,8 +476,8 @@ def allocation_residual(runs: Sequence[RunResults],
                         labels: Sequence[str] | None = None) -> Figure:
     """Wrench residual ||W τ_applied - U|| of the allocation against time, log scale.
 
-    The dotted line of each run's colour is the feasibility tolerance
-    1e-6 (1 + ||U||) of the results format.
+    The dotted line is the feasibility tolerance 1e-6 (1 + ||U||) of the results
+    format, for the first run's wrench U.
     """
     with figure_style():
         data = _prepare(runs, labels)
@@ -462,9 +489,10 @@ def allocation_residual(runs: Sequence[RunResults],
             res = r["allocation/residual"]
             positive = positive or bool(np.any(res > 0))
             _plot(ax, r.time, res, mode="max", color=colour, label=name, linewidth=1.0)
-            tol = 1e-6 * (1.0 + np.linalg.norm(r["control/wrench"], axis=1))
-            _plot(ax, r.time, tol, color=colour, linestyle=":", linewidth=0.9,
-                  label=f"{name}: tolerance 10⁻⁶(1 + ‖U‖)")
+        first = data.runs[0]
+        tol = 1e-6 * (1.0 + np.linalg.norm(first["control/wrench"], axis=1))
+        _plot(ax, first.time, tol, color="0.2", linestyle=":", linewidth=1.1,
+              label="tolerance 10⁻⁶(1 + ‖U‖)")
         if positive:
             ax.set_yscale("log", nonpositive="mask")
         ax.set_xlabel("t [s]")
@@ -478,8 +506,8 @@ def allocation_residual(runs: Sequence[RunResults],
 def allocation_time(runs: Sequence[RunResults], labels: Sequence[str] | None = None) -> Figure:
     """Allocation time per control step (µs): against time, and its distribution.
 
-    Left: median of each 1 % of the run, with the band from the bin's minimum to
-    maximum. Right: histogram on a log axis, with the median (solid) and p99
+    Left: median of each 1 % of the run, with the band from the bin's 10th to 90th
+    percentile. Right: histogram on a log axis, with the median (solid) and p99
     (dashed) stored in the file's metrics.
     """
     with figure_style():
@@ -488,7 +516,7 @@ def allocation_time(runs: Sequence[RunResults], labels: Sequence[str] | None = N
         left, right = fig.subplots(1, 2, width_ratios=(1.6, 1.0))
         all_us = np.concatenate([r["allocation/solve_time"] * 1e6 for r in data.runs])
         all_us = all_us[np.isfinite(all_us) & (all_us > 0)]
-        lo = float(all_us.min()) if all_us.size else 0.1
+        lo = float(np.percentile(all_us, 0.5)) if all_us.size else 0.1
         hi = float(all_us.max()) if all_us.size else 10.0
         edges = np.geomspace(lo * 0.9, hi * 1.1 if hi > lo else lo * 2, 60)
         for r, name, colour in data.items:
@@ -499,9 +527,9 @@ def allocation_time(runs: Sequence[RunResults], labels: Sequence[str] | None = N
             nb = n // width
             blocks = us[: nb * width].reshape(nb, width)
             tb = r.time[: nb * width].reshape(nb, width).mean(axis=1)
-            left.fill_between(tb, blocks.min(axis=1), blocks.max(axis=1), color=colour,
-                              alpha=0.18, linewidth=0)
-            left.plot(tb, np.median(blocks, axis=1), color=colour, label=name)
+            p10, p50, p90 = np.percentile(blocks, (10, 50, 90), axis=1)
+            left.fill_between(tb, p10, p90, color=colour, alpha=0.2, linewidth=0)
+            left.plot(tb, p50, color=colour, label=name)
             right.hist(us[np.isfinite(us) & (us > 0)], bins=edges, histtype="step", color=colour,
                        linewidth=1.2, label=name)
             med = r.metrics.get("solve_time_median")
@@ -560,7 +588,8 @@ FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("allocation_residual", allocation_residual,
                "Wrench residual of the applied tensions, with the feasibility tolerance."),
     FigureSpec("allocation_time", allocation_time,
-               "Allocation time per control step: over the run (median per bin, min-max band) "
+               "Allocation time per control step: over the run (median per 1 % of the run, "
+               "10-90 % band) "
                "and its distribution."),
 )
 """Every report figure, in report order."""

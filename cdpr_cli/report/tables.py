@@ -199,13 +199,20 @@ def run_labels(runs: Sequence[RunResults]) -> list[str]:
     return out
 
 
+def _significant(value: float, digits: int = 4) -> float:
+    """``value`` rounded to ``digits`` significant digits."""
+    return float(f"{value:.{digits - 1}e}")
+
+
 def _best(values: Sequence[float | int | None], eligible: Sequence[bool]) -> frozenset[int]:
     """Indices holding the lowest finite value among eligible entries.
 
-    Nothing is marked when fewer than two entries compete or when they all tie.
+    Values are compared at the 4 significant digits the tables show, so that two
+    values printed alike tie. Nothing is marked when fewer than two entries compete
+    or when they all tie.
     """
     pool = [
-        (i, float(v))
+        (i, _significant(float(v)))
         for i, (v, ok) in enumerate(zip(values, eligible, strict=True))
         if ok and v is not None and math.isfinite(float(v))
     ]

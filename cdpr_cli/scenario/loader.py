@@ -150,7 +150,10 @@ def _yaml_issue(file: str, exc: yaml.YAMLError) -> Issue:
         if exc.context_mark is not None and exc.problem_mark is not None and exc.context:
             text = f"{exc.problem} ({exc.context} at line {exc.context_mark.line + 1})"
         line, col = (mark.line + 1, mark.column + 1) if mark is not None else (0, 0)
-        return Issue(file, line, col, "", f"YAML syntax error: {text}")
+        # A constructor error (e.g. an unknown !!tag) is well-formed YAML we refuse to build.
+        kind = "YAML error" if isinstance(exc, yaml.constructor.ConstructorError) else (
+            "YAML syntax error")
+        return Issue(file, line, col, "", f"{kind}: {text}")
     if isinstance(exc, yaml.reader.ReaderError):
         return Issue(file, 0, 0, "", f"not readable as YAML text: {exc.reason}")
     return Issue(file, 0, 0, "", f"YAML error: {exc}")

@@ -278,6 +278,8 @@ def compute_map(
     margin = np.empty(total)
     rank_def = np.empty(total, dtype=np.bool_)
     centre = robot.static_wrench()
+    # load (or compile) the kernel before the clock starts
+    capacity_margin(np.zeros((1, 6)), robot, centre, h, settle=False)
     start = time.perf_counter()
     with numba_threads(jobs) as used:
         for lo in range(0, total, max(1, int(chunk))):

@@ -1,0 +1,236 @@
+"""The report directory of ``cdpr compare -o DIR``.
+
+:func:`write_report` writes ``metrics.csv``, ``metrics.json``, every figure of
+:data:`cdpr_cli.report.figures.FIGURES` as PNG and SVG, ``report.md`` (the table and
+links to the PNGs) and ``report.html``: one self-contained page with the tables and
+every figure embedded as a base64 PNG, no external resource, so it opens offline.
+The page carries no timestamp: the same runs give the same bytes.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from cdpr_cli import __version__
+
+if TYPE_CHECKING:
+    from cdpr_cli.io.reader import RunResults
+    from cdpr_cli.report.tables import ComparisonTable
+
+REPORT_FILES = ("report.md", "report.html", "metrics.csv", "metrics.json")
+"""Files of a report directory besides the figures."""
+
+_CSS = """
+body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 2em auto;
+       max-width: 1180px; padding: 0 1.5em; color: #222; line-height: 1.45; }
+h1 { font-size: 1.6em; margin-bottom: 0.2em; }
+h2 { font-size: 1.25em; margin-top: 2em; border-bottom: 1px solid #ddd; padding-bottom: 0.2em; }
+p.sub { color: #555; margin-top: 0; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.92em; }
+th, td { padding: 0.3em 0.8em; border-bottom: 1px solid #e3e3e3; text-align: left; }
+thead th { border-bottom: 2px solid #999; }
+td.num { text-align: right; font-variant-numeric: tabular-nums;
+         font-family: ui-monospace, "DejaVu Sans Mono", monospace; }
+td.best { font-weight: bold; background: #eef6ee; }
+tr.block > * { border-top: 2px solid #bbb; }
+th[scope=rowgroup] { vertical-align: top; }
+.flag { color: #b00020; font-weight: bold; }
+.swatch { display: inline-block; width: 1.6em; height: 0.3em; vertical-align: middle;
+          margin-right: 0.4em; border-radius: 1px; }
+figure { margin: 2em 0; }
+figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
+figcaption { color: #444; font-size: 0.92em; margin-top: 0.4em; }
+code { font-size: 0.92em; }
+footer { margin-top: 3em; color: #777; font-size: 0.85em; }
+"""
+
+
+def _e(text: object) -> str:
+    return html.escape(str(text), quote=True)
+
+
+def _rel(path: Path, base: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(base.resolve()))
+    except ValueError:
+        return str(path)
+
+
+def _title(runs: Sequence[RunResults]) -> str:
+    return ", ".join(dict.fromkeys(r.name for r in runs))
+
+
+def _description(runs: Sequence[RunResults]) -> str:
+    texts = [str(r.scenario_resolved.get("description", "")) for r in runs]
+    return " / ".join(t for t in dict.fromkeys(texts) if t)
+
+
+def render_html(
+    runs: Sequence[RunResults],
+    table: ComparisonTable,
+    pngs: Mapping[str, bytes],
+    out_dir: Path,
+) -> str:
+    """The self-contained HTML page.
+
+    Parameters
+    ----------
+    runs : sequence of RunResults
+        The compared runs, in table order.
+    table : ComparisonTable
+        Their table.
+    pngs : mapping of str to bytes
+        PNG bytes of each figure, keyed by figure name (:data:`FIGURES` order).
+    out_dir : Path
+        Where the page is written (for relative links to files).
+    """
+    from cdpr_cli.report.figures import FIGURES, run_colour
+
+    captions = {spec.name: spec.caption for spec in FIGURES}
+    title = _title(runs)
+    out = [
+        "<!DOCTYPE html>",
+        '<html lang="en">',
+        "<head>",
+        '<meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f"<title>cdpr comparison — {_e(title)}</title>",
+        f"<style>{_CSS}</style>",
+        "</head>",
+        "<body>",
+        f"<h1>Comparison — {_e(title)}</h1>",
+    ]
+    desc = _description(runs)
+    if desc:
+        out.append(f'<p class="sub">{_e(desc)}</p>')
+    out += [
+        "<h2>Runs</h2>",
+        '<table class="runs"><thead><tr><th>Run</th><th>File</th><th>Allocator</th>'
+        "<th>Status</th><th>Samples</th><th>dt (s)</th><th>Seed</th><th>cdpr</th>"
+        "</tr></thead><tbody>",
+    ]
+    for i, (r, b) in enumerate(zip(runs, table.blocks, strict=True)):
+        status = _e(r.status) if r.complete else f'<span class="flag">{_e(b.note)}</span>'
+        out.append(
+            f'<tr><th><span class="swatch" style="background:{run_colour(i)}"></span>'
+            f"{_e(b.label)}</th><td><code>{_e(_rel(r.path, out_dir))}</code></td>"
+            f"<td>{_e(r.allocator)}</td><td>{status}</td>"
+            f'<td class="num">{r.n_samples} / {r.n_planned}</td><td class="num">{r.dt:g}</td>'
+            f'<td class="num">{r.seed}</td><td>{_e(r.attrs.get("cdpr_version", "?"))}</td></tr>'
+        )
+    out += ["</tbody></table>", "<h2>Tracking errors and allocation</h2>"]
+    out.append(
+        "<p>ME = max |e| and RMSE = RMS of e = X − X<sub>d</sub> over all samples of a run, "
+        "as stored in its results file (the paper's Tables 1–2). Allocation time is per "
+        "control step. Highlighted: best value of the row among the complete runs.</p>"
+    )
+    out.append(table.to_html())
+    for label, note in table.notes:
+        out.append(f'<p><span class="flag">†</span> {_e(label)}: {_e(note)}.</p>')
+    out.append("<h2>Figures</h2>")
+    for k, (name, data) in enumerate(pngs.items(), start=1):
+        encoded = base64.b64encode(data).decode("ascii")
+        caption = captions.get(name, name)
+        out.append(
+            f'<figure id="{_e(name)}"><img alt="Figure {k}: {_e(caption)}" '
+            f'src="data:image/png;base64,{encoded}">'
+            f"<figcaption><b>Figure {k}.</b> {_e(caption)} "
+            f'(<a href="{_e(name)}.svg">SVG</a>, <a href="{_e(name)}.png">PNG</a>)'
+            "</figcaption></figure>"
+        )
+    out += [
+        f"<footer>Made by cdpr {_e(__version__)} with <code>cdpr compare</code> from "
+        f"{len(runs)} results file(s); metrics in <a href=\"metrics.csv\">metrics.csv</a> and "
+        '<a href="metrics.json">metrics.json</a>.</footer>',
+        "</body>",
+        "</html>",
+    ]
+    return "\n".join(out) + "\n"
+
+
+def render_markdown(runs: Sequence[RunResults], table: ComparisonTable,
+                    figure_names: Sequence[str], out_dir: Path) -> str:
+    """``report.md``: runs, the table, and the figures as linked PNGs."""
+    from cdpr_cli.report.figures import FIGURES
+
+    captions = {spec.name: spec.caption for spec in FIGURES}
+    lines = [f"# Comparison — {_title(runs)}", ""]
+    desc = _description(runs)
+    if desc:
+        lines += [desc, ""]
+    lines += ["## Runs", "", "| Run | File | Allocator | Status | Samples | dt (s) | Seed |",
+              "| --- | --- | --- | --- | ---: | ---: | ---: |"]
+    for r, b in zip(runs, table.blocks, strict=True):
+        status = r.status if r.complete else f"**{b.note}**"
+        lines.append(
+            f"| {b.label} | `{_rel(r.path, out_dir)}` | {r.allocator} | {status} | "
+            f"{r.n_samples} / {r.n_planned} | {r.dt:g} | {r.seed} |"
+        )
+    lines += ["", "## Tracking errors and allocation", "", table.to_markdown(), "## Figures", ""]
+    for k, name in enumerate(figure_names, start=1):
+        caption = captions.get(name, name)
+        lines += [f"![Figure {k}: {caption}]({name}.png)", "",
+                  f"*Figure {k}.* {caption} ([SVG]({name}.svg))", ""]
+    return "\n".join(lines)
+
+
+def write_report(
+    runs: Sequence[RunResults],
+    out_dir: Path,
+    *,
+    table: ComparisonTable | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> list[Path]:
+    """Write the report directory of ``runs`` into ``out_dir`` (created if needed).
+
+    Parameters
+    ----------
+    runs : sequence of RunResults
+        Compatible runs (see :func:`cdpr_cli.report.tables.check_compatible`).
+    out_dir : Path
+        The directory.
+    table : ComparisonTable, optional
+        The table of ``runs`` (built if not given).
+    progress : callable, optional
+        Called with the name of each file about to be written.
+
+    Returns
+    -------
+    list of Path
+        Every file written: metrics.csv, metrics.json, ``<figure>.png`` and
+        ``<figure>.svg`` for each figure, report.md, report.html.
+    """
+    from cdpr_cli.report.figures import FIGURES, render
+    from cdpr_cli.report.tables import ComparisonTable
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    table = ComparisonTable.from_runs(runs) if table is None else table
+    labels = [b.label for b in table.blocks]
+    say = progress or (lambda _name: None)
+    written: list[Path] = []
+
+    def put(name: str, data: bytes | str) -> None:
+        say(name)
+        path = out_dir / name
+        if isinstance(data, str):
+            path.write_text(data, encoding="utf-8")
+        else:
+            path.write_bytes(data)
+        written.append(path)
+
+    put("metrics.csv", table.to_csv())
+    put("metrics.json", table.to_json())
+    pngs: dict[str, bytes] = {}
+    for spec in FIGURES:
+        fig = spec.build(runs, labels)
+        png = render(fig, "png")
+        pngs[spec.name] = png
+        put(f"{spec.name}.png", png)
+        put(f"{spec.name}.svg", render(fig, "svg"))
+    put("report.md", render_markdown(runs, table, list(pngs), out_dir))
+    put("report.html", render_html(runs, table, pngs, out_dir))
+    return written
