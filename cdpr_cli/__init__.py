@@ -16,6 +16,30 @@ The package is laid out one concept per folder:
 Importing the package is cheap: the numeric stack loads only when used.
 """
 
+import hashlib as _hashlib
+import os as _os
+from pathlib import Path as _Path
+
 __version__ = "0.1.0"
 
 __all__ = ["__version__"]
+
+
+def _kernel_cache_dir() -> str:
+    """Folder of numba's compiled-kernel cache, keyed by a hash of the package sources.
+
+    numba checks only the source file of the function it loads, not the files
+    of the kernels that function calls, so an edited callee could run stale from
+    the cache; a folder per source version rules that out (about 2 ms).
+    """
+    digest = _hashlib.sha1(__version__.encode())
+    for path in sorted(_Path(__file__).parent.rglob("*.py")):
+        text = path.read_bytes()
+        if b"numba" in text:  # only kernel modules matter
+            digest.update(path.name.encode() + text)
+    base = _os.environ.get("XDG_CACHE_HOME") or _os.path.join(_os.path.expanduser("~"), ".cache")
+    return _os.path.join(base, "cdpr", f"numba-{digest.hexdigest()[:16]}")
+
+
+# set before any module imports numba; a user's own NUMBA_CACHE_DIR wins
+_os.environ.setdefault("NUMBA_CACHE_DIR", _kernel_cache_dir())

@@ -183,7 +183,64 @@ def write_synthetic_results(
     return path
 
 
+_REAL: dict[str, Path] = {}
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def real_case1_runs(factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """Results files of real 2 s runs of case 1 with bvls and nullspace (made once)."""
+    if not _REAL:
+        from cdpr_cli.scenario.loader import load_scenario
+        from cdpr_cli.sim.runner import run_scenario
+
+        folder = factory.mktemp("real-case1")
+        loaded = load_scenario(ROOT / "scenarios" / "case1.yaml", ["simulation.duration=2"])
+        for method in ("bvls", "nullspace"):
+            summary = run_scenario(loaded, folder / f"case1-{method}.h5", allocator=method)
+            assert summary.status == "complete"
+            _REAL[method] = folder / f"case1-{method}.h5"
+    return dict(_REAL)
+
+
+@pytest.fixture(scope="session")
+def real_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    return real_case1_runs(tmp_path_factory)
+
+
 # ---------------------------------------------------------------------------------
+def test_reads_a_real_run(real_runs: dict[str, Path]) -> None:
+    run = read_results(real_runs["bvls"])
+    assert run.label == "case1-nominal/bvls"
+    assert run.complete and run.n_samples == run.n_planned == 2001
+    assert run.dt == pytest.approx(0.001)
+    np.testing.assert_allclose(run.time[-1], 2.0)
+    np.testing.assert_allclose(np.abs(run.error).max(axis=0), run.metrics["me"], rtol=1e-12)
+    np.testing.assert_allclose(np.sqrt(np.mean(run.error**2, axis=0)), run.metrics["rmse"],
+                               rtol=1e-9, atol=1e-300)
+    for key in ("bound_violations", "infeasible_steps", "residual_violations"):
+        assert isinstance(run.metrics[key], int)
+    assert run.units["state/pose"].startswith("m")
+    assert run.scenario_text.startswith("schema_version")
+    assert run.scenario_resolved["name"] == "case1-nominal"
+
+
+def test_running_file_is_refused(tmp_path: Path) -> None:
+    path = write_synthetic_results(tmp_path / "r.h5", attrs={"status": "running"})
+    with pytest.raises(ResultsFileError, match="has not finished"):
+        read_results(path)
+
+
+def test_interrupted_run_without_metrics_gets_them_from_its_samples(tmp_path: Path) -> None:
+    path = write_synthetic_results(tmp_path / "i.h5", status="interrupted",
+                                   omit={"metrics/me", "metrics/rmse"})
+    run = read_results(path)
+    assert run.attrs["metrics_source"] == "samples"
+    np.testing.assert_allclose(run.metrics["me"], np.abs(run.error).max(axis=0))
+    complete = write_synthetic_results(tmp_path / "c.h5", omit={"metrics/me", "metrics/rmse"})
+    with pytest.raises(ResultsFileError, match="partial"):
+        read_results(complete)
+
+
 @pytest.fixture
 def run_file(tmp_path: Path) -> Path:
     return write_synthetic_results(tmp_path / "run.h5")

@@ -9,6 +9,7 @@ it never raises for a numerical reason.
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import numpy as np
@@ -23,7 +24,7 @@ FloatArray = NDArray[np.float64]
 
 # first-order solvers stop at 1e-3 by default, far from an equality constraint
 _TIGHT: dict[str, dict[str, Any]] = {
-    "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polish": True, "max_iter": 200_000},
+    "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200_000},
     "scs": {"eps_abs": 1e-10, "eps_rel": 1e-10},
 }
 
@@ -66,8 +67,11 @@ class QpAllocator:
 
         failed = 0
         try:
-            x = qpsolvers.solve_qp(self.P, -ref, A=W, b=U, lb=lo, ub=hi, solver=self.solver,
-                                   **self.kwargs)
+            with warnings.catch_warnings():
+                # sparse-conversion and "infeasible" notes: the status says it all
+                warnings.simplefilter("ignore")
+                x = qpsolvers.solve_qp(self.P, -ref, A=W, b=U, lb=lo, ub=hi,
+                                       solver=self.solver, **self.kwargs)
         except Exception:  # a backend's internal failure is a failed step, not a crash
             x, failed = None, STATUS_SOLVER_FAILED
         if x is not None and np.all(np.isfinite(x)):

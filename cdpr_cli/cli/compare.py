@@ -1,10 +1,197 @@
-"""`cdpr compare` (under construction)."""
+"""``cdpr compare``: the paper's ME/RMSE tables and figures, for any set of runs.
+
+``cdpr compare A.h5 B.h5 [-o DIR]`` compares results files; ``cdpr compare
+SCENARIO.yaml --allocators bvls,nullspace`` first runs the scenario once per
+allocator, writing each run's HDF5 file into the report directory (default
+``reports/<scenario name>``) so that the comparison can be redone from files. The
+table goes to stdout (markdown unless ``--format``); progress and diagnostics go to
+stderr. Bad files and runs that do not share a time base and reference path stop
+the command with exit code 2 and a message, never a traceback.
+"""
 
 from __future__ import annotations
 
+import os
+import signal
+import sys
+from pathlib import Path
+from types import FrameType
+from typing import TYPE_CHECKING, Any
+
 import typer
 
+from cdpr_cli.cli.common import DEBUG_OPTION, EXIT_BAD_INPUT, err, fail, reported_errors
 
-def command() -> None:
-    """Not available yet."""
-    raise typer.Exit(2)
+if TYPE_CHECKING:
+    from cdpr_cli.io.reader import RunResults
+
+EXIT_INTERRUPTED = 130
+DEFAULT_ALLOCATORS = "bvls,nullspace"
+SCENARIO_SUFFIXES = (".yaml", ".yml")
+
+INPUTS_ARGUMENT: Any = typer.Argument(
+    ..., metavar="INPUTS...", show_default=False,
+    help="Results files (.h5) to compare, or one scenario file (.yaml) to run with --allocators.",
+)
+ALLOCATORS_OPTION: Any = typer.Option(
+    None, "--allocators", "-a", metavar="NAME,NAME...",
+    help=f"With a scenario file: the allocators to run and compare (default {DEFAULT_ALLOCATORS}, "
+         "the paper's SMC-BVLS against SMC-NSM).",
+)
+OUTPUT_OPTION: Any = typer.Option(
+    None, "--output", "-o", metavar="DIR",
+    help="Write report.md, report.html, metrics.csv, metrics.json and the figures (PNG, SVG) "
+         "here. With a scenario file the runs' HDF5 files go here too "
+         "(default reports/<scenario name>).",
+)
+FORMAT_OPTION: Any = typer.Option(
+    "markdown", "--format", "-f", metavar="FORMAT",
+    help="Table format on stdout: markdown, csv, json or latex.",
+)
+SET_OPTION: Any = typer.Option(
+    None, "--set", metavar="KEY=VALUE",
+    help="With a scenario file: override a field before validation, e.g. "
+         "simulation.duration=2 (repeatable).",
+)
+QUIET_OPTION: Any = typer.Option(False, "--quiet", "-q", help="No progress on stderr.")
+
+
+def _sigterm(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt  # a terminated run saves what it computed, like Ctrl-C
+
+
+def _run_allocators(scenario: Path, names: list[str], overrides: list[str],
+                    out_dir: Path | None, quiet: bool) -> tuple[list[Path], Path]:
+    """Run ``scenario`` once per allocator; return the results files and the report dir."""
+    from cdpr_cli.allocation.registry import get_allocator
+    from cdpr_cli.scenario.loader import load_scenario
+
+    loaded = load_scenario(scenario, overrides)
+    for name in names:
+        get_allocator(name)  # every name checked before anything runs
+    directory = out_dir if out_dir is not None else Path("reports") / loaded.model.name
+    from cdpr_cli.cli.common import progress_bar
+    from cdpr_cli.sim.runner import DIVERGED, INTERRUPTED, run_scenario
+
+    paths: list[Path] = []
+    previous = signal.signal(signal.SIGTERM, _sigterm)
+    try:
+        for i, name in enumerate(names, start=1):
+            dest = directory / f"{loaded.model.name}-{name}.h5"
+            label = f"[{i}/{len(names)}] {loaded.model.name} with {name}"
+            bar = progress_bar(1.0, label, enabled=not quiet and sys.stderr.isatty())
+            if not quiet:
+                err(f"running {label} ...")
+            if bar is None:
+                summary = run_scenario(loaded, dest, allocator=name)
+            else:
+                with bar:
+                    task = bar.add_task(label, total=None)
+
+                    def progress(done: int, total: int, bar: Any = bar, task: Any = task) -> None:
+                        bar.update(task, completed=done, total=total)
+
+                    summary = run_scenario(loaded, dest, allocator=name, progress=progress)
+            rate = summary.n_samples / summary.elapsed if summary.elapsed > 0 else float("inf")
+            if not quiet:
+                err(f"  {summary.status}: {summary.n_samples}/{summary.n_planned} samples in "
+                    f"{summary.elapsed:.2f} s ({rate:,.0f} steps/s) -> {dest}")
+            paths.append(Path(summary.path or dest))
+            if summary.status == INTERRUPTED:
+                fail(f"interrupted during the {name} run; the samples computed so far are "
+                     f"saved in {dest}", EXIT_INTERRUPTED)
+            if summary.status == DIVERGED:
+                err(f"warning: the {name} run diverged at sample {summary.n_samples}; it is "
+                    "compared over its samples")
+    except KeyboardInterrupt:
+        fail("interrupted", EXIT_INTERRUPTED)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    return paths, directory
+
+
+def _read_all(paths: list[Path]) -> list[RunResults]:
+    """Read every file; report every bad one (all at once) and exit 2 if any."""
+    from cdpr_cli.errors import ResultsFileError
+    from cdpr_cli.io.reader import read_results
+
+    runs: list[RunResults] = []
+    bad = 0
+    for path in paths:
+        try:
+            runs.append(read_results(path))
+        except ResultsFileError as exc:
+            err(f"error: {exc}")
+            bad += 1
+    if bad:
+        fail(f"{bad} of {len(paths)} input file(s) cannot be compared", EXIT_BAD_INPUT)
+    return runs
+
+
+def _print(text: str) -> None:
+    try:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    except BrokenPipeError:  # `cdpr compare ... | head`
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        raise typer.Exit(0) from None
+
+
+def command(
+    inputs: list[Path] = INPUTS_ARGUMENT,
+    allocators: str | None = ALLOCATORS_OPTION,
+    output: Path | None = OUTPUT_OPTION,
+    fmt: str = FORMAT_OPTION,
+    set_: list[str] | None = SET_OPTION,
+    quiet: bool = QUIET_OPTION,
+    debug: bool = DEBUG_OPTION,
+) -> None:
+    """Compare runs: ME/RMSE per DOF, allocation statistics, and the paper's figures."""
+    with reported_errors(debug):
+        from cdpr_cli.cli.common import parse_list
+        from cdpr_cli.errors import UnknownNameError
+        from cdpr_cli.report.tables import TABLE_FORMATS
+
+        if fmt not in TABLE_FORMATS:
+            raise UnknownNameError("table format", fmt, TABLE_FORMATS)
+        scenarios = [p for p in inputs if p.suffix.lower() in SCENARIO_SUFFIXES]
+        overrides = list(set_ or [])
+        if scenarios:
+            if len(inputs) != 1:
+                fail("error: give either results files (.h5) or exactly one scenario file "
+                     f"(.yaml), not {len(scenarios)} scenario(s) and "
+                     f"{len(inputs) - len(scenarios)} other file(s)")
+            names = list(dict.fromkeys(parse_list(allocators or DEFAULT_ALLOCATORS, str)))
+            if not names:
+                fail("error: --allocators names no allocator")
+            if allocators is None and not quiet:
+                err(f"comparing the allocators {', '.join(names)} (choose with --allocators)")
+            paths, out_dir = _run_allocators(scenarios[0], names, overrides, output, quiet)
+            report_dir: Path | None = out_dir
+        else:
+            if allocators is not None:
+                fail("error: --allocators runs a scenario: give one scenario file (.yaml), "
+                     "not results files")
+            if overrides:
+                fail("error: --set applies to a scenario file, not to results files")
+            paths, report_dir = list(inputs), output
+
+        from cdpr_cli.report.tables import ComparisonTable, check_compatible, run_labels
+
+        runs = _read_all(paths)
+        labels = run_labels(runs)
+        check_compatible(runs, labels)
+        table = ComparisonTable.from_runs(runs)
+        for label, note in table.notes:
+            err(f"warning: {label} {note}")
+        _print(table.render(fmt))
+        if report_dir is not None:
+            from cdpr_cli.report.html import write_report
+
+            def say(name: str) -> None:
+                if not quiet and name.endswith((".png", ".md", ".csv")):
+                    err(f"writing {report_dir / name}")
+
+            write_report(runs, report_dir, table=table, progress=say)
+            if not quiet:
+                err(f"report: {report_dir / 'report.html'}")

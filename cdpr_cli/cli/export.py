@@ -1,10 +1,56 @@
-"""`cdpr export` (under construction)."""
+"""``cdpr export FILE.h5``: a run's time series as CSV or JSON, one row per sample.
+
+Columns carry their unit in the CSV header (``x [m]``); see
+:func:`cdpr_cli.io.export.columns`. Without ``-o`` the export goes to stdout. An
+output file is written under a temporary name and renamed when complete.
+"""
 
 from __future__ import annotations
 
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
 import typer
 
+from cdpr_cli.cli.common import DEBUG_OPTION, err, reported_errors
 
-def command() -> None:
-    """Not available yet."""
-    raise typer.Exit(2)
+FILE_ARGUMENT: Any = typer.Argument(..., metavar="FILE.h5", help="A results file of `cdpr run`.")
+FORMAT_OPTION: Any = typer.Option("csv", "--format", "-f", metavar="FORMAT",
+                                  help="csv or json.")
+OUTPUT_OPTION: Any = typer.Option(None, "--output", "-o", metavar="OUT",
+                                  help="Output file (default: stdout).")
+
+
+def command(
+    file: Path = FILE_ARGUMENT,
+    fmt: str = FORMAT_OPTION,
+    output: Path | None = OUTPUT_OPTION,
+    debug: bool = DEBUG_OPTION,
+) -> None:
+    """Export the time series of a results file to CSV or JSON."""
+    with reported_errors(debug):
+        from cdpr_cli.errors import UnknownNameError
+        from cdpr_cli.io.export import EXPORT_FORMATS, export
+        from cdpr_cli.io.reader import read_results
+
+        if fmt not in EXPORT_FORMATS:
+            raise UnknownNameError("export format", fmt, EXPORT_FORMATS)
+        run = read_results(file)
+        if output is None:
+            try:
+                export(run, fmt, sys.stdout)
+                sys.stdout.flush()
+            except BrokenPipeError:  # `cdpr export ... | head`
+                os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return
+        output.parent.mkdir(parents=True, exist_ok=True)
+        tmp = output.with_name(f".{output.name}.tmp-{os.getpid()}")
+        try:
+            with open(tmp, "w", encoding="utf-8", newline="") as fh:
+                export(run, fmt, fh)
+            os.replace(tmp, output)
+        finally:
+            tmp.unlink(missing_ok=True)
+        err(f"{run.label}: {run.n_samples} samples -> {output}")

@@ -12,39 +12,63 @@ from typing import Any
 
 import typer
 
-from cdpr_cli.cli.common import DEBUG_OPTION, EXIT_FAILED_RUN, EXIT_OK, progress_bar, reported_errors
+from cdpr_cli.cli.common import (
+    DEBUG_OPTION,
+    EXIT_FAILED_RUN,
+    EXIT_OK,
+    progress_bar,
+    reported_errors,
+)
 
 PROGRESS_MIN_POSES = 250_000
 """Maps with at least this many poses show a progress bar on stderr."""
 
+SCENARIO_ARGUMENT: Any = typer.Argument(..., help="Scenario YAML file.", show_default=False)
+RESOLUTION_OPTION: Any = typer.Option(
+    None, "--resolution", metavar="R",
+    help="Largest grid step in m: R or rx,ry,rz [default: workspace.resolution, else 0.05].")
+BOUNDS_OPTION: Any = typer.Option(
+    None, "--bounds", metavar="X0,Y0,Z0,X1,Y1,Z1",
+    help="Box to map, m [default: workspace.bounds, else the robot's frame].")
+ORIENTATIONS_OPTION: Any = typer.Option(
+    None, "--orientations", metavar="A,B,C;D,E,F",
+    help="Orientation set, rad (phi_x,phi_y,phi_z each, ';' between them); a position counts "
+         "as feasible if it is for all of them [default: 0,0,0].")
+WRENCH_BOX_OPTION: Any = typer.Option(
+    None, "--wrench-box", metavar="FX,FY,FZ,MX,MY,MZ",
+    help="Half-widths (N, N m) of the required wrench box around gravity compensation "
+         "[default: zero, the static workspace].")
+CRITERION_OPTION: Any = typer.Option(
+    None, "--criterion", metavar="wrench_feasible|wrench_closure",
+    help="Bounded tensions (capacity margin), or wrench closure (positive null vector, "
+         "bounds ignored) [default: wrench_feasible].")
+JOBS_OPTION: Any = typer.Option(
+    1, "--jobs", "-j", help="Threads for the map; the result does not depend on it.")
+OUTPUT_OPTION: Any = typer.Option(
+    None, "--output", "-o", help="HDF5 output [default: results/ws-<scenario name>.h5].")
+PLOTS_OPTION: Any = typer.Option(None, "--plots", metavar="DIR",
+                                 help="Write the figures (PNG) into this folder.")
+PATH_OPTION: Any = typer.Option(
+    False, "--path", help="Also check the scenario's reference path sample by sample; exit 1 "
+                          "if it is infeasible somewhere.")
+SET_OPTION: Any = typer.Option(
+    None, "--set", metavar="KEY=VALUE",
+    help="Override a scenario field before validation, e.g. workspace.resolution=0.1 "
+         "(VALUE is YAML); repeatable.")
+
 
 def command(
-    scenario: Path = typer.Argument(..., help="Scenario YAML file.", show_default=False),
-    resolution: str | None = typer.Option(
-        None, "--resolution", help="Largest grid step in m: R or rx,ry,rz "
-        "[default: workspace.resolution, 0.05]."),
-    bounds: str | None = typer.Option(
-        None, "--bounds", help="Box to map, m: \"x0,y0,z0,x1,y1,z1\" [default: workspace.bounds, "
-        "else the robot's frame]."),
-    orientations: str | None = typer.Option(
-        None, "--orientations", help="Orientation set, rad: \"a,b,c;d,e,f\" (phi_x,phi_y,phi_z "
-        "each); a position counts if feasible for all [default: 0,0,0]."),
-    wrench_box: str | None = typer.Option(
-        None, "--wrench-box", help="Half-widths of the required wrench box around gravity "
-        "compensation: fx,fy,fz (N),mx,my,mz (N m) [default: zero, the static workspace]."),
-    criterion: str | None = typer.Option(
-        None, "--criterion", help="wrench_feasible (bounded tensions) or wrench_closure "
-        "(positive null vector, bounds ignored) [default: wrench_feasible]."),
-    jobs: int = typer.Option(1, "--jobs", "-j", help="Threads for the map; the result does not "
-                             "depend on it."),
-    output: Path | None = typer.Option(
-        None, "--output", "-o", help="HDF5 output [default: results/ws-<scenario name>.h5]."),
-    plots: Path | None = typer.Option(None, "--plots", help="Write figures (PNG) to this folder."),
-    path: bool = typer.Option(False, "--path", help="Also check the scenario's reference path "
-                              "sample by sample; exit 1 if it is infeasible somewhere."),
-    set_: list[str] = typer.Option(  # noqa: B008
-        [], "--set", help="Override a scenario field before validation, e.g. "
-        "workspace.resolution=0.1 (repeatable)."),
+    scenario: Path = SCENARIO_ARGUMENT,
+    resolution: str | None = RESOLUTION_OPTION,
+    bounds: str | None = BOUNDS_OPTION,
+    orientations: str | None = ORIENTATIONS_OPTION,
+    wrench_box: str | None = WRENCH_BOX_OPTION,
+    criterion: str | None = CRITERION_OPTION,
+    jobs: int = JOBS_OPTION,
+    output: Path | None = OUTPUT_OPTION,
+    plots: Path | None = PLOTS_OPTION,
+    path: bool = PATH_OPTION,
+    set_: list[str] | None = SET_OPTION,
     debug: bool = DEBUG_OPTION,
 ) -> None:
     """Map where the robot can hold its platform within the tension limits.
@@ -55,7 +79,7 @@ def command(
     with reported_errors(debug):
         code = _run(scenario, resolution=resolution, bounds=bounds, orientations=orientations,
                     wrench_box=wrench_box, criterion=criterion, jobs=jobs, output=output,
-                    plots=plots, check_path=path, overrides=set_)
+                    plots=plots, check_path=path, overrides=list(set_ or ()))
     raise typer.Exit(code)
 
 

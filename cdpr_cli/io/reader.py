@@ -100,7 +100,9 @@ class RunResults:
     metrics : Mapping[str, Any]
         ``"rmse"`` and ``"me"`` (ndarray, shape (6,), m and rad) and the scalar
         metrics without their ``metrics/`` prefix; a metric missing from the file
-        is ``None``.
+        is ``None``. A run stopped by an error is saved without metrics: its ME and
+        RMSE are then computed from its samples and ``attrs["metrics_source"]`` is
+        ``"samples"``.
     units : Mapping[str, str]
         The ``units`` attribute of every dataset, keyed by HDF5 path.
     scenario_text : str
@@ -331,6 +333,11 @@ def _read(f: Any, p: Path, shown: str) -> RunResults:
             f"({SUPPORTED_FORMAT_VERSION}); upgrade cdpr",
         )
     status = attrs.get("status")
+    if status == "running":
+        raise ResultsFileError(
+            shown, "the run writing this file has not finished (status 'running'): it is "
+            "still in progress, or it was killed"
+        )
     if status not in STATUSES:
         raise ResultsFileError(
             shown, f"status is {status!r}, expected one of {', '.join(STATUSES)}"
@@ -342,7 +349,13 @@ def _read(f: Any, p: Path, shown: str) -> RunResults:
             raise ResultsFileError(shown, f"partial results file: dataset {name!r} is missing")
         return obj
 
-    required = ("time", *SERIES_6, *SERIES_M, *SERIES_1, *ROBOT, *REQUIRED_METRICS)
+    # A run stopped by an error is saved as `interrupted` without metrics; its ME/RMSE
+    # are then computed from its samples, with the definitions of the results format.
+    metrics_in_file = status == "complete" or all(
+        isinstance(f.get(n), h5py.Dataset) for n in REQUIRED_METRICS
+    )
+    required = ("time", *SERIES_6, *SERIES_M, *SERIES_1, *ROBOT,
+                *(REQUIRED_METRICS if metrics_in_file else ()))
     missing = [n for n in required if not isinstance(f.get(n), h5py.Dataset)]
     if missing:
         shown_missing = ", ".join(missing[:6]) + (", ..." if len(missing) > 6 else "")
@@ -411,11 +424,19 @@ def _read(f: Any, p: Path, shown: str) -> RunResults:
             )
 
     metrics: dict[str, Any] = {}
-    for name in REQUIRED_METRICS:
-        arr = load(name).astype(np.float64)
-        if arr.shape != (6,):
-            raise ResultsFileError(shown, f"dataset {name!r} has shape {arr.shape}, expected (6,)")
-        metrics[name.split("/", 1)[1]] = arr
+    if metrics_in_file:
+        for name in REQUIRED_METRICS:
+            arr = load(name).astype(np.float64)
+            if arr.shape != (6,):
+                raise ResultsFileError(
+                    shown, f"dataset {name!r} has shape {arr.shape}, expected (6,)"
+                )
+            metrics[name.split("/", 1)[1]] = arr
+    else:
+        e = series["state/pose"] - series["reference/pose"]
+        metrics["rmse"] = np.sqrt(np.mean(e * e, axis=0))
+        metrics["me"] = np.max(np.abs(e), axis=0)
+        attrs["metrics_source"] = "samples"
     for name in OPTIONAL_METRICS:
         key = name.split("/", 1)[1]
         if isinstance(f.get(name), h5py.Dataset):
@@ -440,7 +461,9 @@ def _read(f: Any, p: Path, shown: str) -> RunResults:
         try:
             loaded = json.loads(raw)
         except json.JSONDecodeError as exc:
-            raise ResultsFileError(shown, f"dataset 'scenario_resolved' is not JSON: {exc}") from None
+            raise ResultsFileError(
+                shown, f"dataset 'scenario_resolved' is not JSON: {exc}"
+            ) from None
         resolved = loaded if isinstance(loaded, dict) else {}
 
     # Attributes the writer adds; fall back on what the file says otherwise.

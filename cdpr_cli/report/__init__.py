@@ -26,7 +26,7 @@ _WHERE = {
     "write_report": "html",
 }
 
-__all__ = sorted(_WHERE)
+__all__ = ["ComparisonTable", "check_compatible", "make_figures", "write_report"]
 
 
 def __getattr__(name: str) -> Any:

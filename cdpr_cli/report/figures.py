@@ -87,7 +87,8 @@ def figure_style() -> Iterator[None]:
     import matplotlib as mpl
     import matplotlib.style
 
-    with matplotlib.style.context("default"), mpl.rc_context(_STYLE):
+    style: Any = _STYLE
+    with matplotlib.style.context("default"), mpl.rc_context(style):
         yield
 
 
@@ -236,14 +237,14 @@ _INSET_W, _INSET_H = 0.34, 0.40
 
 
 def _inset_corner(ax: Axes, curves: Sequence[tuple[NDArray[Any], NDArray[Any]]],
-                  window: tuple[float, float]) -> list[float]:
+                  window: tuple[float, float]) -> tuple[float, float, float, float]:
     """Inset bounds (axes fraction) in the corner that hides the fewest curve points."""
     trans = ax.transData + ax.transAxes.inverted()
     pts = np.concatenate([np.column_stack(decimate(t, y, 1500)) for t, y in curves])
     pts = pts[np.all(np.isfinite(pts), axis=1)]
     xy = trans.transform(pts) if pts.size else np.zeros((0, 2))
     w0, w1 = (trans.transform([[window[0], 0.0], [window[1], 0.0]])[:, 0]).tolist()
-    best: tuple[float, list[float]] | None = None
+    best: tuple[float, tuple[float, float, float, float]] | None = None
     for x0 in (0.09, 1 - 0.015 - _INSET_W):  # room on the left for the inset's labels
         for y0 in (1 - 0.04 - _INSET_H, 0.06):
             inside = ((xy[:, 0] > x0 - 0.02) & (xy[:, 0] < x0 + _INSET_W + 0.02)
@@ -252,7 +253,7 @@ def _inset_corner(ax: Axes, curves: Sequence[tuple[NDArray[Any], NDArray[Any]]],
             if x0 < w1 and w0 < x0 + _INSET_W:
                 score += 0.5  # the inset would hide the zoomed stretch itself
             if best is None or score < best[0] - 1e-12:
-                best = (score, [x0, y0, _INSET_W, _INSET_H])
+                best = (score, (x0, y0, _INSET_W, _INSET_H))
     assert best is not None
     return best[1]
 
@@ -387,17 +388,24 @@ def tracking_error(runs: Sequence[RunResults], labels: Sequence[str] | None = No
         grid = fig.subplots(3, 2, sharex=True)
         for j in range(6):
             ax = grid[j % 3, j // 3]
+            positive = False
             for r, name, colour in data.items:
-                _plot(ax, r.time, np.abs(r.error[:, j]), mode="max", color=colour, label=name,
+                magnitude = np.abs(r.error[:, j])
+                positive = positive or bool(np.any(magnitude > 0))
+                _plot(ax, r.time, magnitude, mode="max", color=colour, label=name,
                       linewidth=0.9)
-            ax.set_yscale("log", nonpositive="mask")
+            if positive:
+                ax.set_yscale("log", nonpositive="mask")
+            else:
+                ax.text(0.5, 0.5, "zero for every run", transform=ax.transAxes, ha="center",
+                        va="center", color="0.4")
             ax.set_ylabel(f"{_ERR_LABELS[j]} [{_DOF_UNITS[j]}]")
             ax.set_xlim(float(data.longest.time[0]), float(data.longest.time[-1]))
         for ax in grid[-1]:
             ax.set_xlabel("t [s]")
         handles, names = grid[0, 0].get_legend_handles_labels()
         _figure_legend(fig, handles, names)
-        fig.suptitle(f"Tracking error |X − X_d| — {data.title}")
+        fig.suptitle(f"Tracking error $|X - X_d|$ — {data.title}")
         return fig
 
 
@@ -507,7 +515,7 @@ def allocation_time(runs: Sequence[RunResults], labels: Sequence[str] | None = N
     """Allocation time per control step (µs): against time, and its distribution.
 
     Left: median of each 1 % of the run, with the band from the bin's 10th to 90th
-    percentile. Right: histogram on a log axis, with the median (solid) and p99
+    percentile. Right: histogram on log-log axes, with the median (solid) and p99
     (dashed) stored in the file's metrics.
     """
     with figure_style():
@@ -538,12 +546,13 @@ def allocation_time(runs: Sequence[RunResults], labels: Sequence[str] | None = N
                 right.axvline(float(med) * 1e6, color=colour, linewidth=1.0)
             if p99 is not None:
                 right.axvline(float(p99) * 1e6, color=colour, linewidth=1.0, linestyle="--")
-        left.set_yscale("log")
+        left.set_ylim(bottom=0.0)
         left.set_xlabel("t [s]")
         left.set_ylabel("allocation time per step [µs]")
         left.set_xlim(float(data.longest.time[0]), float(data.longest.time[-1]))
         left.legend(loc="best")
         right.set_xscale("log")
+        right.set_yscale("log")
         right.set_xlabel("allocation time per step [µs]")
         right.set_ylabel("steps")
         right.set_title("solid: median, dashed: p99", fontsize=8)

@@ -157,7 +157,11 @@ class RunBlock:
 
         def real(key: str, scale: float = 1.0) -> float | None:
             v = m.get(key)
-            return None if v is None else float(v) * scale
+            if v is None:
+                return None
+            # 12 significant digits drop the float noise of the unit change (2.11e-6 s
+            # * 1e6 = 2.1100000000000003 µs) and keep far more than any clock resolves
+            return float(f"{float(v) * scale:.12g}") if scale != 1.0 else float(v)
 
         return cls(
             label=run.label if label is None else label,

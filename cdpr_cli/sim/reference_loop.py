@@ -44,6 +44,10 @@ FloatArray = NDArray[np.float64]
 RESIDUAL_RTOL = 1e-6
 """A step is infeasible when ``||W tau_applied - U|| > RESIDUAL_RTOL (1 + ||U||)`` (issue 2)."""
 
+DAQP_TOL: dict[str, float] = {"primal_tol": 1e-12}
+"""DAQP's default primal tolerance (1e-6) accepts bound violations of ~1e-6 N, which the
+clip to the bounds turns into wrench errors of ~1e-6 N; the baseline asks for 1e-12."""
+
 # status bits, as cdpr_cli.allocation.status (so the arrays compare one to one)
 _RESIDUAL = 1
 _OUT_OF_BOUNDS = 4
@@ -208,7 +212,7 @@ def _nearest_minimiser(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatAr
     """SciPy's BVLS, then the minimiser of the same wrench nearest ``ref`` (DAQP)."""
     tau = np.clip(lsq_linear(W, U, bounds=(lo, hi), method="bvls").x, lo, hi)
     x = qpsolvers.solve_qp(P=np.eye(W.shape[1]), q=-ref, A=W, b=W @ tau, lb=lo, ub=hi,
-                           solver="daqp")
+                           solver="daqp", **DAQP_TOL)
     return tau if x is None else np.clip(x, lo, hi)
 
 
@@ -238,7 +242,7 @@ def allocate(method: str, W: FloatArray, U: FloatArray, lo: FloatArray, hi: Floa
         return np.asarray(np.linalg.pinv(W) @ U, dtype=float)
     if method == "qp":
         x = qpsolvers.solve_qp(P=np.eye(W.shape[1]), q=-ref, A=W, b=U, lb=lo, ub=hi,
-                               solver=solver)
+                               solver=solver, **(DAQP_TOL if solver == "daqp" else {}))
         if x is None or not np.all(np.isfinite(x)):
             return _nearest_minimiser(W, U, lo, hi, ref)
         return np.clip(x, lo, hi)

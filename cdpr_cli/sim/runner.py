@@ -235,13 +235,14 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
 
         qp = QpAllocator(m, solver=options["solver"], max_iter=setup.max_iter)
     empty = Noise(np.zeros((0, max(n_rand, 1), 6)), np.zeros((0, 6)), np.zeros((0, 6)))
-    t0 = time.perf_counter()
-    run_chunk(setup, 0, 0, total, X, V, empty, out, scr)  # compile, or load from cache
-    startup = time.perf_counter() - t0
     status = COMPLETE
     done = 0
+    startup = 0.0
     t0 = time.perf_counter()
     try:
+        run_chunk(setup, 0, 0, total, X, V, empty, out, scr)  # compile, or load from cache
+        startup = time.perf_counter() - t0
+        t0 = time.perf_counter()
         while done < total:
             n = min(size, total - done)
             noise = Noise(
@@ -250,14 +251,17 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
                 streams[1].standard_normal((n, 6)) if noisy else np.zeros((n, 6)),
                 streams[2].standard_normal((n, 6)) if noisy else np.zeros((n, 6)),
             )
+            interrupted = False
             if qp is None:
                 written, diverged = run_chunk(setup, done, n, total, X, V, noise, out, scr)
             else:
-                written, diverged = _python_chunk(setup, done, n, total, X, V, noise, out, scr,
-                                                  qp)
+                written, diverged, interrupted = _python_chunk(setup, done, n, total, X, V,
+                                                               noise, out, scr, qp)
             sink.append(out, written, is_feasible(out.status[:written]))
             metrics.update(out, written, setup.tension_min, setup.tension_max)
             done += written
+            if interrupted:
+                raise KeyboardInterrupt
             if progress is not None:
                 progress(done, total)
             if diverged:
@@ -270,24 +274,29 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
 
 
 def _python_chunk(setup: Setup, k0: int, n: int, total: int, X: FloatArray, V: FloatArray,
-                  noise: Any, out: Chunk, scr: Any, qp: Any) -> tuple[int, bool]:
+                  noise: Any, out: Chunk, scr: Any, qp: Any) -> tuple[int, bool, bool]:
     """The loop of :func:`~cdpr_cli.sim.loop.run_chunk` around a Python-level allocator.
 
-    A KeyboardInterrupt inside leaves the samples before it recorded: the
-    partial chunk is appended by the caller through ``out`` and ``written``.
+    Returns ``(samples written, diverged, interrupted)``: a KeyboardInterrupt
+    ends the chunk after the last whole sample, so nothing computed is lost.
     """
     from cdpr_cli.sim.loop import apply_step, control_step
 
-    for i in range(n):
-        k = k0 + i
-        control_step(setup, i, k * setup.dt, X, V, noise, out, scr)
-        t0 = time.perf_counter_ns()
-        out.status[i] = qp(scr.W, out.wrench[i], setup.tension_min, setup.tension_max,
-                           setup.reference, out.tension_requested[i])
-        out.solve_time[i] = (time.perf_counter_ns() - t0) * 1e-9
-        if not apply_step(setup, i, X, V, out, scr, k + 1 < total):
-            return i + 1, True
-    return n, False
+    i = 0
+    try:
+        for i in range(n):
+            k = k0 + i
+            control_step(setup, i, k * setup.dt, X, V, noise, out, scr)
+            t0 = time.perf_counter_ns()
+            out.status[i] = qp(scr.W, out.wrench[i], setup.tension_min, setup.tension_max,
+                               setup.reference, out.tension_requested[i])
+            out.solve_time[i] = (time.perf_counter_ns() - t0) * 1e-9
+            if not apply_step(setup, i, X, V, out, scr, k + 1 < total):
+                return i + 1, True, False
+    except KeyboardInterrupt:
+        # sample i is incomplete (and the state may be half-advanced): keep 0..i-1
+        return i, False, True
+    return n, False, False
 
 
 class MemorySink:

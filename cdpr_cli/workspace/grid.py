@@ -124,7 +124,7 @@ def numba_threads(jobs: int) -> Iterator[int]:
     """
     import numba
 
-    n = max(1, min(int(jobs), int(numba.config.NUMBA_NUM_THREADS)))
+    n = max(1, min(int(jobs), int(numba.config.NUMBA_NUM_THREADS)))  # type: ignore[attr-defined]
     before = numba.get_num_threads()
     numba.set_num_threads(n)
     try:
@@ -178,7 +178,7 @@ class WorkspaceMap:
 
     @property
     def feasible(self) -> BoolArray:
-        """(K, nx, ny, nz): ``margin >= 0`` (wrench_feasible) or ``margin > tolerance`` (closure)."""
+        """(K, nx, ny, nz): ``margin >= 0``, or ``margin > tolerance`` for wrench closure."""
         if self.criterion == "wrench_closure":
             return np.asarray(self.margin > self.tolerance)
         return np.asarray(self.margin >= 0.0)

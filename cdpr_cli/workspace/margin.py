@@ -451,7 +451,7 @@ def _settle_rank_deficient(
     length: float,
     tol: float,
 ) -> FloatArray:
-    """Margins of rank-deficient matrices by LP: 0 if every corner is reachable, else -L_inf distance."""
+    """Margins of rank-deficient W by LP: 0 if every corner is reachable, else -L_inf distance."""
     from cdpr_cli.workspace.oracle import box_corners, linf_distance
 
     scale = np.array([1.0, 1.0, 1.0, 1.0 / length, 1.0 / length, 1.0 / length])

@@ -67,8 +67,8 @@ def lp_feasible(W: ArrayLike, wrench: ArrayLike, tmin: ArrayLike, tmax: ArrayLik
 
     A = np.asarray(W, dtype=np.float64)
     m = A.shape[1]
-    res = linprog(np.zeros(m), A_eq=A, b_eq=np.asarray(wrench, float), bounds=_bounds(tmin, tmax, m),
-                  method="highs")
+    res = linprog(np.zeros(m), A_eq=A, b_eq=np.asarray(wrench, float),
+                  bounds=_bounds(tmin, tmax, m), method="highs")
     return bool(res.status == 0)
 
 
@@ -112,7 +112,10 @@ def bvls_feasible(
 
 
 def lp_closure(W: ArrayLike) -> float:
-    """``max s`` s.t. ``W tau = 0``, ``s <= tau_i <= 1``: > 0 iff a strictly positive null vector exists."""
+    """``max s`` s.t. ``W tau = 0``, ``s <= tau_i <= 1``.
+
+    > 0 iff ``W tau = 0`` has a strictly positive solution.
+    """
     from scipy.optimize import linprog
 
     A = np.asarray(W, dtype=np.float64)

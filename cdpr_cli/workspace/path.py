@@ -125,7 +125,7 @@ class PathCheck:
 
 def sample_times(duration: float, dt: float) -> FloatArray:
     """``t_k = k dt`` for ``k = 0 .. round(duration / dt)``, s."""
-    n = int(round(duration / dt)) + 1
+    n = round(duration / dt) + 1
     return np.arange(n, dtype=np.float64) * dt
 
 

@@ -62,7 +62,7 @@ def _pick(n: int, count: int) -> list[int]:
     """Up to ``count`` indices spread evenly over ``range(n)``, ends excluded when possible."""
     if n <= count:
         return list(range(n))
-    return sorted({int(round(v)) for v in np.linspace(0, n - 1, count + 2)[1:-1]})
+    return sorted({round(float(v)) for v in np.linspace(0, n - 1, count + 2)[1:-1]})
 
 
 def slices_figure(wmap: WorkspaceMap, robot: WorkspaceRobot, axis: str = "z",
@@ -134,8 +134,10 @@ def slices_figure(wmap: WorkspaceMap, robot: WorkspaceRobot, axis: str = "z",
         cbar = fig.colorbar(image, ax=axs, shrink=0.9)
         cbar.set_label(_margin_label(wmap.criterion, wmap.moment_length))
     K = wmap.orientations.shape[0]
-    worst = "worst of %d orientations" % K if K > 1 else "orientation %s rad" % (
-        tuple(float(f"{v:.3g}") for v in wmap.orientations[0]),)
+    if K > 1:
+        worst = f"worst of {K} orientations"
+    else:
+        worst = "orientation (" + ", ".join(f"{v:.3g}" for v in wmap.orientations[0]) + ") rad"
     fig.suptitle(f"{title + ': ' if title else ''}{wmap.criterion.replace('_', '-')} margin, "
                  f"{worst}; black line: feasible boundary; triangles: base points",
                  fontsize=10)
@@ -195,7 +197,8 @@ def region_figure(wmap: WorkspaceMap, robot: WorkspaceRobot, frame: Box | None,
                         depthshade=False, linewidths=0)
         cbar = fig.colorbar(sc, ax=ax, shrink=0.6, pad=0.08)
         cbar.set_label("z [m] of the region's boundary cells")
-    lo, hi = (g.lower, g.upper) if frame is None else frame
+    lo: Sequence[float] = list(g.lower) if frame is None else frame[0]
+    hi: Sequence[float] = list(g.upper) if frame is None else frame[1]
     _box_edges(ax, lo, hi, color="0.3", linewidth=0.8)
     ax.scatter(robot.base[:, 0], robot.base[:, 1], robot.base[:, 2], marker="^", s=40, c="r",
                depthshade=False, label="base points")
@@ -226,14 +229,27 @@ def path_figure(check: PathCheck, robot: WorkspaceRobot, frame: Box | None,
     p = check.pose
     sc = ax3.scatter(p[:, 0], p[:, 1], p[:, 2], c=check.margin, cmap="RdBu", norm=norm, s=4,
                      depthshade=False, linewidths=0)
-    if frame is not None:
-        _box_edges(ax3, frame[0], frame[1], color="0.3", linewidth=0.8)
-    ax3.scatter(robot.base[:, 0], robot.base[:, 1], robot.base[:, 2], marker="^", s=40,
-                c="k", depthshade=False, label="base points")
     i = check.argmin
     ax3.scatter([p[i, 0]], [p[i, 1]], [p[i, 2]], marker="x", s=80, c="m", depthshade=False,
                 label=f"min margin (t = {check.time[i]:.3g} s)")
-    pts = np.vstack([robot.base, p[:, :3]] + ([np.asarray(frame, float)] if frame else []))
+    lo_p, hi_p = p[:, :3].min(axis=0), p[:, :3].max(axis=0)
+    context = np.vstack([robot.base] + ([np.asarray(frame, float)] if frame else []))
+    big = np.linalg.norm(np.ptp(context, axis=0))
+    if np.linalg.norm(hi_p - lo_p) >= 0.25 * big:
+        if frame is not None:
+            _box_edges(ax3, frame[0], frame[1], color="0.3", linewidth=0.8)
+        ax3.scatter(robot.base[:, 0], robot.base[:, 1], robot.base[:, 2], marker="^", s=40,
+                    c="k", depthshade=False, label="base points")
+        pts = np.vstack([context, p[:, :3]])
+        ax3.set_title("path in the frame", fontsize=9)
+    else:  # a short path: zoom on it (frame and base points are far away)
+        half = 0.6 * max(float(np.max(hi_p - lo_p)), 0.1)  # a cube around the path
+        mid = 0.5 * (lo_p + hi_p)
+        pts = np.vstack([mid - half, mid + half])
+        ax3.set_xlim(pts[0, 0], pts[1, 0])
+        ax3.set_ylim(pts[0, 1], pts[1, 1])
+        ax3.set_zlim(pts[0, 2], pts[1, 2])
+        ax3.set_title("path (zoomed; frame and base points not shown)", fontsize=9)
     span = np.ptp(pts, axis=0)
     ax3.set_box_aspect(tuple(np.maximum(span, 1e-3 * span.max())))
     ax3.set_xlabel("x [m]")

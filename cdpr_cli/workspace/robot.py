@@ -80,7 +80,8 @@ class WorkspaceRobot:
         object.__setattr__(self, "tension_min", tmin)
         object.__setattr__(self, "tension_max", tmax)
         object.__setattr__(self, "mass", float(self.mass))
-        object.__setattr__(self, "inertia", np.asarray(self.inertia, dtype=np.float64).reshape(3, 3))
+        inertia = np.asarray(self.inertia, dtype=np.float64).reshape(3, 3)
+        object.__setattr__(self, "inertia", inertia)
         object.__setattr__(self, "gravity", _vector(self.gravity, 3, "gravity"))
         object.__setattr__(self, "moment_length", length)
 
@@ -90,7 +91,7 @@ class WorkspaceRobot:
         return int(self.base.shape[0])
 
     def static_wrench(self) -> FloatArray:
-        """Wrench (6,) the cables must produce to hold the platform still: ``-P = [-m g; 0]`` (N, N m)."""
+        """Wrench (6,) the cables must produce to hold the platform: ``-P = [-m g; 0]`` (N, N m)."""
         out = np.zeros(6)
         out[:3] = -self.mass * self.gravity
         return out

@@ -1,0 +1,57 @@
+"""``cdpr run`` through the command line."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+
+
+def _cdpr(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "cdpr_cli", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_run_writes_default_output_and_prints_the_table(case1_path: Path,
+                                                        tmp_path: Path) -> None:
+    r = _cdpr("run", str(case1_path), "--set", "simulation.duration=1", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "results" / "case1-nominal.h5"
+    with h5py.File(out) as f:
+        assert f.attrs["status"] == "complete" and f["time"].shape == (1001,)
+    for var in ("x (m)", "phi_z (rad)", "ME", "RMSE"):
+        assert var in r.stdout
+    assert "complete: 1001/1001 samples with bvls" in r.stderr
+
+
+def test_run_with_allocator_override_and_output(case2_path: Path, tmp_path: Path) -> None:
+    r = _cdpr("run", str(case2_path), "--allocator", "nullspace", "-o", "x/nsm.h5", "--set",
+              "simulation.duration=0.5", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    with h5py.File(tmp_path / "x" / "nsm.h5") as f:
+        assert f.attrs["allocator"] == "nullspace"
+
+
+def test_bad_allocator_and_bad_file_exit_2_without_traceback(case1_path: Path,
+                                                             tmp_path: Path) -> None:
+    r = _cdpr("run", str(case1_path), "--allocator", "simplex", cwd=tmp_path)
+    assert r.returncode == 2 and "bvls, nullspace, pinv, qp" in r.stderr
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(case1_path.read_text().replace("mass: 10.0", "mass: -1"))
+    r = _cdpr("run", str(bad), cwd=tmp_path)
+    assert r.returncode == 2
+    assert "robot.platform.mass" in r.stderr and f"{bad}:" in r.stderr
+    assert "Traceback" not in r.stderr + r.stdout
+    r = _cdpr("run", str(tmp_path / "missing.yaml"), cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_diverged_run_exits_1_and_keeps_the_file(case1_path: Path, tmp_path: Path) -> None:
+    r = _cdpr("run", str(case1_path), "--set", "robot.tension.max=5", "-o", "fall.h5",
+              cwd=tmp_path)
+    assert r.returncode == 1 and "diverged" in r.stderr
+    with h5py.File(tmp_path / "fall.h5") as f:
+        assert f.attrs["status"] == "diverged"
