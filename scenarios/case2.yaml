@@ -41,12 +41,14 @@ simulation:
   integrator: rk4
   substeps: 1                       # plant RK4 steps per control period
   model: paper                      # plant dynamics of eq. (2)/(7)
-# Amplitudes are chosen to be clearly visible in the tracking error while the required tensions stay inside [0, 200] N.
+# Amplitudes (our reconstruction; the paper gives none) are chosen so that the run is clearly
+# disturbed, tracking errors ~100x case 1's (~3e-4 m, ~5e-4 rad RMSE, the paper's order), while
+# the tensions BVLS needs stay well inside [0, 200] N (max ~60 N): 2 N is 2 % of the weight.
 disturbances:                       # external wrench [F; M] (N, N m), world frame, summed; start/stop in s
-  - {type: sine, amplitude: [2, 2, 2, 0.1, 0.1, 0.1], frequency: 0.5, phase: 0.0}
+  - {type: sine, amplitude: [2, 2, 2, 0.02, 0.02, 0.02], frequency: 0.5, phase: 0.0}
   - {type: step, at: 8.0, value: [3, 0, 0, 0, 0, 0]}
   - {type: constant, value: [0, 1, 0, 0, 0, 0], start: 12.0, stop: 14.0}
-  - {type: random, std: [1, 1, 1, 0.05, 0.05, 0.05]}   # Gaussian, redrawn every control period, seeded
+  - {type: random, std: [1, 1, 1, 0.01, 0.01, 0.01]}   # Gaussian, redrawn every control period, seeded
 noise:                              # added to what the controller measures, Gaussian, seeded
   pose_std: [1.0e-5, 1.0e-5, 1.0e-5, 1.0e-5, 1.0e-5, 1.0e-5]         # m, rad
   velocity_std: [1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4]     # m/s, rad/s

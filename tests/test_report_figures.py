@@ -175,7 +175,7 @@ def test_decimate_keeps_extremes() -> None:
     tt, yy = F.decimate(t, y, max_points=2000)
     assert tt.size <= 2100 and yy.max() == 5.0 and yy.min() == y.min()
     assert tt[0] == 0.0 and tt[-1] == 1.0 and np.all(np.diff(tt) > 0)
-    short_t, short_y = F.decimate(t[:10], y[:10])
+    short_t, _ = F.decimate(t[:10], y[:10])
     assert short_t.size == 10
 
 

@@ -191,7 +191,9 @@ def test_different_reference_is_refused(tmp_path: Path) -> None:
     b = read_results(write_synthetic_results(tmp_path / "b.h5", allocator="pinv",
                                              reference_offset=0.05))
     c = read_results(write_synthetic_results(tmp_path / "c.h5", allocator="qp", dt=0.02))
-    err = pytest.raises(IncompatibleRunsError, check_compatible, [a, b, c]).value
+    with pytest.raises(IncompatibleRunsError) as info:
+        check_compatible([a, b, c])
+    err = info.value
     assert len(err.differences) == 2
     assert "reference path differs" in err.differences[0] and "(in z)" in err.differences[0]
     assert "0.05 m" in err.differences[0]

@@ -95,7 +95,7 @@ def test_six_cables_identity_is_a_box() -> None:
     box = np.array([0.1, 0.2, 0.3, 0.0, 0.0, 0.0])
     res = margin_of_matrices(W, c, -2.0, 4.0, box)
     assert res.margin[0] == pytest.approx(0.7, abs=1e-12)  # 4 - 3 - 0.3
-    res = margin_of_matrices(W, c + [0, 0, 2.5, 0, 0, 0], -2.0, 4.0)
+    res = margin_of_matrices(W, c + np.array([0, 0, 2.5, 0, 0, 0]), -2.0, 4.0)
     assert res.margin[0] == pytest.approx(-1.5, abs=1e-12)
     assert not res.feasible[0]
 

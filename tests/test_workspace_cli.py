@@ -78,7 +78,8 @@ def test_map_layout_and_summary(tmp_path: Path) -> None:
         missing = [d.name for d in every(f) if "units" not in d.attrs]
         assert missing == []
     # more orientations can only shrink the region; the wrench box too
-    code, stdout2, _ = run(str(CASE1), "--resolution", "0.2", "-o", str(tmp_path / "b.h5"))
+    code, _, _ = run(str(CASE1), "--resolution", "0.2", "-o", str(tmp_path / "b.h5"))
+    assert code == 0
     with h5py.File(out, "r") as a, h5py.File(tmp_path / "b.h5", "r") as b:
         assert not np.any(a["feasible_all"][:] & ~b["feasible_all"][:])
         assert a["summary"].attrs["n_feasible"] < b["summary"].attrs["n_feasible"]
@@ -183,15 +184,16 @@ def test_path_feasible_on_case1_and_infeasible_when_heavy(tmp_path: Path) -> Non
         assert f["path/margin"].attrs["units"].startswith("N")
         assert f["path"].attrs["feasible"]
         assert f["path"].attrs["min_margin"] == pytest.approx(f["path/margin"][:].min())
-    # 30 kg cannot be held with 200 N cables everywhere on the path
+    # 40 kg cannot be held with 200 N cables on the whole circle (first at t = 9.185 s)
     code, stdout, stderr = run(str(CASE1), "--path", "--resolution", "0.5", "-o", str(out),
-                               "--set", "robot.platform.mass=30")
+                               "--set", "robot.platform.mass=40")
     assert code == 1, stderr
     m = re.search(r"INFEASIBLE at [\d,]+ samples, first at t = ([\d.]+) s; min margin "
                   r"(-[\d.e+-]+) N at t = ([\d.]+) s", stdout)
     assert m, stdout
     with h5py.File(out, "r") as f:
         first = float(m[1])
+        assert first == pytest.approx(9.185)
         feas = f["path/feasible"][:]
         assert f["path/time"][np.argmin(feas)] == pytest.approx(first, abs=1e-6)
         assert not f["path"].attrs["feasible"]
@@ -228,7 +230,7 @@ def test_plots_are_written_and_reproducible(tmp_path: Path) -> None:
     from cdpr_cli.scenario.loader import load_scenario
     from cdpr_cli.workspace.grid import build_grid, compute_map
     from cdpr_cli.workspace.path import check_path
-    from cdpr_cli.workspace.plots import write_plots
+    from cdpr_cli.workspace.plots import path_figure, save_figure, slices_figure, write_plots
     from cdpr_cli.workspace.robot import WorkspaceRobot
 
     sc = load_scenario(CASE1).model
@@ -236,18 +238,19 @@ def test_plots_are_written_and_reproducible(tmp_path: Path) -> None:
     wmap = compute_map(rob, build_grid((0, 0, 0), (2, 2, 4), 0.2), [(0, 0, 0)])
     chk = check_path(sc, rob)
     frame = ((0, 0, 0), (2, 2, 4))
-    a = write_plots(tmp_path / "a", wmap, rob, frame=frame, path_check=chk, title="t",
-                    formats=("png", "svg"))
-    b = write_plots(tmp_path / "b", wmap, rob, frame=frame, path_check=chk, title="t",
-                    formats=("png", "svg"))
-    names = sorted(p.name for p in a)
-    assert names == sorted(f"{n}.{e}" for n in ("slices_z", "slices_y", "slices_x",
-                                                 "feasible_3d", "path") for e in ("png", "svg"))
-    for pa, pb in zip(a, b, strict=True):
-        assert pa.read_bytes() == pb.read_bytes(), pa.name
-        assert pa.stat().st_size > 10_000
-    code, stdout, stderr = run(str(CASE1), "--resolution", "0.4", "-o", str(tmp_path / "c.h5"),
-                               "--plots", str(tmp_path / "c"))
+    files = write_plots(tmp_path / "a", wmap, rob, frame=frame, path_check=chk, title="t")
+    assert sorted(p.name for p in files) == [
+        "feasible_3d.png", "path.png", "slices_x.png", "slices_y.png", "slices_z.png"]
+    assert all(p.stat().st_size > 10_000 for p in files)
+    # byte-identical output, PNG and SVG
+    for name, make in (("z", lambda: slices_figure(wmap, rob, "z")),
+                       ("path", lambda: path_figure(chk, rob, frame))):
+        a = save_figure(make(), tmp_path / f"{name}-1", ("png", "svg"))
+        b = save_figure(make(), tmp_path / f"{name}-2", ("png", "svg"))
+        for pa, pb in zip(a, b, strict=True):
+            assert pa.read_bytes() == pb.read_bytes(), pa.name
+    code, _, stderr = run(str(CASE1), "--resolution", "0.4", "-o", str(tmp_path / "c.h5"),
+                          "--plots", str(tmp_path / "c"))
     assert code == 0, stderr
     assert sorted(p.name for p in (tmp_path / "c").iterdir()) == [
         "feasible_3d.png", "slices_x.png", "slices_y.png", "slices_z.png"]

@@ -1,10 +1,58 @@
-"""`cdpr sweep` (under construction)."""
+"""``cdpr sweep SCENARIO --param KEY=V1,V2 ...``: a parameter study, in parallel."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import typer
 
+from cdpr_cli.cli.common import DEBUG_OPTION, EXIT_FAILED_RUN, err, progress_bar, reported_errors
 
-def command() -> None:
-    """Not available yet."""
-    raise typer.Exit(2)
+
+def command(
+    scenario: Path = typer.Argument(..., help="Scenario YAML file."),
+    params: list[str] = typer.Option(
+        [], "--param", "-p",
+        help="A swept field and its values, e.g. allocator.method=bvls,nullspace (repeatable).",
+    ),
+    overrides: list[str] = typer.Option([], "--set", help="Override applied to every point."),
+    output: Path | None = typer.Option(
+        None, "-o", "--output", help="Folder for the runs and summary (default results/sweep-NAME)."
+    ),
+    jobs: int = typer.Option(2, "--jobs", "-j", min=1, help="Parallel workers."),
+    dask: str | None = typer.Option(
+        None, "--dask",
+        help="Run on Dask: 'local' starts a LocalCluster of --jobs workers, else a scheduler "
+             "address such as tcp://10.0.0.5:8786.",
+    ),
+    debug: bool = DEBUG_OPTION,
+) -> None:
+    """Run SCENARIO for every combination of --param values; print the summary table (CSV)."""
+    with reported_errors(debug):
+        from cdpr_cli.scenario.loader import load_scenario
+        from cdpr_cli.sim.sweep import (
+            expand_grid,
+            parse_params,
+            run_sweep,
+            validate_points,
+            write_summary,
+        )
+
+        base = load_scenario(scenario, overrides)
+        grid = parse_params(params)
+        out_dir = output or Path("results") / f"sweep-{base.model.name}"
+        points = expand_grid(grid, overrides, out_dir, base.model.name)
+        validate_points(scenario, points)
+        where = f"Dask ({dask})" if dask else f"{jobs} local process(es)"
+        err(f"sweep: {len(points)} runs on {where} -> {out_dir}")
+        bar = progress_bar(len(points), "sweep")
+        with bar:
+            task = bar.add_task("sweep", total=len(points))
+            rows = run_sweep(scenario, points, jobs=jobs, dask=dask,
+                             progress=lambda done, total: bar.update(task, completed=done))
+        csv_path, json_path = write_summary(rows, out_dir)
+        print(csv_path.read_text(), end="")
+        err(f"summary: {csv_path}, {json_path}")
+        if any(r["status"] != "complete" for r in rows):
+            err("some runs did not complete (see the status column)")
+            raise typer.Exit(EXIT_FAILED_RUN)

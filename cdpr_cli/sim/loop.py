@@ -72,9 +72,12 @@ class Chunk(NamedTuple):
 
 def make_chunk(n: int, m: int) -> Chunk:
     """Output buffers for ``n`` samples of a robot with ``m`` cables."""
-    z6 = [np.zeros((n, 6)) for _ in range(10)]
-    return Chunk(np.zeros(n), *z6, np.zeros((n, m)), np.zeros((n, m)), np.zeros(n),
-                 np.zeros(n, np.int64), np.zeros(n))
+    def z6() -> FloatArray:
+        return np.zeros((n, 6))
+
+    return Chunk(np.zeros(n), z6(), z6(), z6(), z6(), z6(), z6(), z6(), z6(), z6(), z6(),
+                 np.zeros((n, m)), np.zeros((n, m)), np.zeros(n), np.zeros(n, np.int64),
+                 np.zeros(n))
 
 
 class Noise(NamedTuple):

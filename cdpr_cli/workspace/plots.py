@@ -227,8 +227,9 @@ def path_figure(check: PathCheck, robot: WorkspaceRobot, frame: Box | None,
     ax = fig.add_subplot(1, 2, 2)
     norm = _norm(check.margin)
     p = check.pose
-    sc = ax3.scatter(p[:, 0], p[:, 1], p[:, 2], c=check.margin, cmap="RdBu", norm=norm, s=4,
-                     depthshade=False, linewidths=0)
+    step = max(1, p.shape[0] // 4000)  # at most ~4000 markers in the 3-D view
+    sc = ax3.scatter(p[::step, 0], p[::step, 1], p[::step, 2], c=check.margin[::step],
+                     cmap="RdBu", norm=norm, s=4, depthshade=False, linewidths=0)
     i = check.argmin
     ax3.scatter([p[i, 0]], [p[i, 1]], [p[i, 2]], marker="x", s=80, c="m", depthshade=False,
                 label=f"min margin (t = {check.time[i]:.3g} s)")
