@@ -8,7 +8,7 @@ trajectory, disturbances, noise streams and sample semantics all at once.
 Run lengths: the baseline costs ~0.6 ms per step. Case 1 with ``bvls`` runs the
 whole 20 s (~13 s of test time) because that is the claim of issue 5 and because
 the end of the run (t ~ 18.8 s, where some cables go slack at ~1e-6 N) is where a
-solver tolerance shows up first (see ``reference_loop.DAQP_TOL``). The other
+solver tolerance shows up first (see ``reference_loop.DAQP_PRIMAL_TOL``). The other
 two checks are shortened to keep the suite fast: ``nullspace`` to 6 s (it shares
 every part but the allocator with the full run), case 2 to 4 s: the noise, the
 random term and the sine act from t = 0, and 4,001 samples over 5 runner chunks

@@ -94,10 +94,10 @@ def test_case2_is_case1_plus_disturbances_and_noise() -> None:
     sine, step, const, rand = two.disturbances
     assert isinstance(sine, SineDisturbance) and isinstance(step, StepDisturbance)
     assert isinstance(const, ConstantDisturbance) and isinstance(rand, RandomDisturbance)
-    assert sine.amplitude == (2, 2, 2, 0.1, 0.1, 0.1) and sine.frequency == 0.5
+    assert sine.amplitude == (2, 2, 2, 0.02, 0.02, 0.02) and sine.frequency == 0.5
     assert step.at == 8.0 and step.value == (3, 0, 0, 0, 0, 0)
     assert (const.start, const.stop, const.value) == (12.0, 14.0, (0, 1, 0, 0, 0, 0))
-    assert rand.std == (1, 1, 1, 0.05, 0.05, 0.05) and rand.stop is None
+    assert rand.std == (1, 1, 1, 0.01, 0.01, 0.01) and rand.stop is None
     assert two.noise is not None
     assert two.noise.pose_std == (1e-5,) * 6
     assert two.noise.velocity_std == (1e-4,) * 6

@@ -180,3 +180,16 @@ def test_terminated_run_is_saved_as_interrupted(case1_path, tmp_path: Path) -> N
         assert f.attrs["status"] == "interrupted"
         assert 0 < f.attrs["n_samples"] < f.attrs["n_planned"]
         assert f["time"].shape == (f.attrs["n_samples"],)
+
+
+def test_a_failing_run_still_saves_its_samples(case1_path, tmp_path: Path) -> None:
+    """An unexpected error (here from the progress callback) keeps the file and re-raises."""
+    def broken(done: int, total: int) -> None:
+        raise RuntimeError("disk full")
+
+    with pytest.raises(RuntimeError, match="disk full"):
+        run_scenario(load_scenario(case1_path), tmp_path / "e.h5", progress=broken,
+                     chunk_size=1000)
+    with h5py.File(tmp_path / "e.h5") as f:
+        assert f.attrs["status"] == "interrupted" and f.attrs["n_samples"] == 1000
+        assert np.all(np.isfinite(f["metrics/me"][()]))

@@ -145,7 +145,8 @@ def _run(scenario: Path, *, resolution: str | None, bounds: str | None,
 
 def _compute_with_progress(compute_map: Any, robot: Any, grid: Any, settings: Any, half: Any,
                            jobs: int, n_poses: int) -> Any:
-    bar = progress_bar(n_poses, "workspace", enabled=n_poses >= PROGRESS_MIN_POSES)
+    bar = progress_bar(n_poses, "workspace",
+                       enabled=n_poses >= PROGRESS_MIN_POSES and sys.stderr.isatty())
     kwargs = {"criterion": settings.criterion, "half_widths": half, "jobs": jobs}
     if bar is None:
         return compute_map(robot, grid, settings.orientations, **kwargs)

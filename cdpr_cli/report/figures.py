@@ -36,6 +36,9 @@ PNG_DPI = 150
 MAX_POINTS = 4000
 """Samples per curve above which long series are decimated for drawing (min/max kept)."""
 
+LOG_DECADES = 8
+"""Decades below the peak shown by the log-scale error plot (smaller is round-off)."""
+
 REFERENCE_STYLE: dict[str, Any] = {"color": "black", "linestyle": (0, (5, 3)), "linewidth": 1.0}
 """How the reference is drawn."""
 
@@ -237,8 +240,12 @@ _INSET_W, _INSET_H = 0.34, 0.40
 
 
 def _inset_corner(ax: Axes, curves: Sequence[tuple[NDArray[Any], NDArray[Any]]],
-                  window: tuple[float, float]) -> tuple[float, float, float, float]:
-    """Inset bounds (axes fraction) in the corner that hides the fewest curve points."""
+                  window: tuple[float, float]) -> tuple[float, tuple[float, float, float, float]]:
+    """Inset bounds (axes fraction) in the corner that hides the fewest curve points.
+
+    Returns the fraction of points hidden (plus 0.5 if the inset would cover the
+    zoomed stretch) and the bounds.
+    """
     trans = ax.transData + ax.transAxes.inverted()
     pts = np.concatenate([np.column_stack(decimate(t, y, 1500)) for t, y in curves])
     pts = pts[np.all(np.isfinite(pts), axis=1)]
@@ -255,7 +262,7 @@ def _inset_corner(ax: Axes, curves: Sequence[tuple[NDArray[Any], NDArray[Any]]],
             if best is None or score < best[0] - 1e-12:
                 best = (score, (x0, y0, _INSET_W, _INSET_H))
     assert best is not None
-    return best[1]
+    return best
 
 
 def _add_inset(ax: Axes, data: _Runs, j: int, reference: NDArray[Any],
@@ -272,7 +279,16 @@ def _add_inset(ax: Axes, data: _Runs, j: int, reference: NDArray[Any],
     t0, t1, _ = window
     ax.get_ylim()  # settle the autoscaled limits before measuring
     curves = [(r.time, r.pose[:, j]) for r in data.runs] + [(t_ref, reference)]
-    bounds = _inset_corner(ax, curves, (t0, t1))
+    hidden, bounds = _inset_corner(ax, curves, (t0, t1))
+    if hidden > 0.01:
+        # no free corner: raise the top of the axes so the curves leave a band for
+        # the inset, on the side away from the zoomed stretch
+        y0, y1 = ax.get_ylim()
+        ax.set_ylim(y0, y0 + (y1 - y0) / (1.0 - _INSET_H - 0.10))
+        xl0, xl1 = ax.get_xlim()
+        right = 0.5 * (t0 + t1) < 0.5 * (xl0 + xl1)
+        bounds = (1 - 0.015 - _INSET_W if right else 0.09, 1 - 0.04 - _INSET_H,
+                  _INSET_W, _INSET_H)
     ax.axvspan(t0, t1, color="0.55", alpha=0.18, linewidth=0, zorder=0)
     ins = ax.inset_axes(bounds)
     ins.axhline(0.0, zorder=3, **REFERENCE_STYLE)
@@ -380,7 +396,9 @@ def path_3d(runs: Sequence[RunResults], labels: Sequence[str] | None = None) -> 
 def tracking_error(runs: Sequence[RunResults], labels: Sequence[str] | None = None) -> Figure:
     """|e| = |X - X_d| per coordinate against time, log scale (m, rad).
 
-    Long series are drawn as their upper envelope (the maximum of each bin).
+    Long series are drawn as their upper envelope (the maximum of each bin); each
+    axis spans :data:`LOG_DECADES` decades below the largest error. A coordinate whose
+    error is exactly zero in every run stays linear and says so.
     """
     with figure_style():
         data = _prepare(runs, labels)
@@ -388,14 +406,18 @@ def tracking_error(runs: Sequence[RunResults], labels: Sequence[str] | None = No
         grid = fig.subplots(3, 2, sharex=True)
         for j in range(6):
             ax = grid[j % 3, j // 3]
-            positive = False
+            peak = 0.0
             for r, name, colour in data.items:
                 magnitude = np.abs(r.error[:, j])
-                positive = positive or bool(np.any(magnitude > 0))
+                finite = magnitude[np.isfinite(magnitude)]
+                peak = max(peak, float(finite.max()) if finite.size else 0.0)
                 _plot(ax, r.time, magnitude, mode="max", color=colour, label=name,
                       linewidth=0.9)
-            if positive:
+            if peak > 0.0:
                 ax.set_yscale("log", nonpositive="mask")
+                low, high = ax.get_ylim()
+                # show LOG_DECADES decades below the peak, not round-off noise
+                ax.set_ylim(max(low, peak * 10.0**-LOG_DECADES), high)
             else:
                 ax.text(0.5, 0.5, "zero for every run", transform=ax.transAxes, ha="center",
                         va="center", color="0.4")
@@ -581,11 +603,13 @@ class FigureSpec:
 
 FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("translational_tracking", translational_tracking,
-               "Translational motion x, y, z against the reference (paper Fig. 2 / 5); the inset "
-               "zooms on the largest deviation."),
+               "Translational motion x, y, z against the reference (paper Fig. 2 / 5). Each "
+               "inset magnifies the deviation from the reference around the largest one (the "
+               "shaded stretch)."),
     FigureSpec("rotational_tracking", rotational_tracking,
-               "Rotational motion φx, φy, φz against the reference (paper Fig. 3 / 6); the inset "
-               "zooms on the largest deviation."),
+               "Rotational motion φx, φy, φz against the reference (paper Fig. 3 / 6). Each "
+               "inset magnifies the deviation from the reference around the largest one (the "
+               "shaded stretch)."),
     FigureSpec("path_3d", path_3d,
                "Path of the platform centre against the reference path (paper Fig. 4 / 7)."),
     FigureSpec("tracking_error", tracking_error,

@@ -44,9 +44,10 @@ FloatArray = NDArray[np.float64]
 RESIDUAL_RTOL = 1e-6
 """A step is infeasible when ``||W tau_applied - U|| > RESIDUAL_RTOL (1 + ||U||)`` (issue 2)."""
 
-DAQP_TOL: dict[str, float] = {"primal_tol": 1e-12}
+DAQP_PRIMAL_TOL = 1e-12
 """DAQP's default primal tolerance (1e-6) accepts bound violations of ~1e-6 N, which the
-clip to the bounds turns into wrench errors of ~1e-6 N; the baseline asks for 1e-12."""
+clip to the bounds turns into wrench errors of ~1e-6 N (and, on case 1 at t ~ 18.8 s,
+pose differences of ~3e-9 m by the end of the run); the baseline asks for 1e-12."""
 
 # status bits, as cdpr_cli.allocation.status (so the arrays compare one to one)
 _RESIDUAL = 1
@@ -212,7 +213,7 @@ def _nearest_minimiser(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatAr
     """SciPy's BVLS, then the minimiser of the same wrench nearest ``ref`` (DAQP)."""
     tau = np.clip(lsq_linear(W, U, bounds=(lo, hi), method="bvls").x, lo, hi)
     x = qpsolvers.solve_qp(P=np.eye(W.shape[1]), q=-ref, A=W, b=W @ tau, lb=lo, ub=hi,
-                           solver="daqp", **DAQP_TOL)
+                           solver="daqp", primal_tol=DAQP_PRIMAL_TOL)
     return tau if x is None else np.clip(x, lo, hi)
 
 
@@ -241,8 +242,9 @@ def allocate(method: str, W: FloatArray, U: FloatArray, lo: FloatArray, hi: Floa
     if method == "pinv":
         return np.asarray(np.linalg.pinv(W) @ U, dtype=float)
     if method == "qp":
+        tight: dict[str, Any] = {"primal_tol": DAQP_PRIMAL_TOL} if solver == "daqp" else {}
         x = qpsolvers.solve_qp(P=np.eye(W.shape[1]), q=-ref, A=W, b=U, lb=lo, ub=hi,
-                               solver=solver, **(DAQP_TOL if solver == "daqp" else {}))
+                               solver=solver, **tight)
         if x is None or not np.all(np.isfinite(x)):
             return _nearest_minimiser(W, U, lo, hi, ref)
         return np.clip(x, lo, hi)
@@ -320,7 +322,7 @@ def simulate_reference(scenario: Scenario, allocator: str | None = None) -> dict
     dt = float(scenario.simulation.dt)
     substeps = int(scenario.simulation.substeps)
     h = dt / substeps
-    N = int(round(scenario.duration / dt)) + 1
+    N = round(scenario.duration / dt) + 1
     path = ReferencePath(scenario)
 
     # the runner's streams: disturbances, pose noise, velocity noise, each drawn only if used

@@ -190,6 +190,9 @@ class RunSummary:
         Allocator used.
     path : Path or None
         The results file, when one was written.
+    error : Exception or None
+        What ended the run early, when it was not an interrupt (the caller re-raises it
+        after saving the samples).
     """
 
     status: str
@@ -200,6 +203,7 @@ class RunSummary:
     startup: float
     method: str
     path: Path | None = None
+    error: Exception | None = None
 
 
 def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
@@ -236,6 +240,7 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
         qp = QpAllocator(m, solver=options["solver"], max_iter=setup.max_iter)
     empty = Noise(np.zeros((0, max(n_rand, 1), 6)), np.zeros((0, 6)), np.zeros((0, 6)))
     status = COMPLETE
+    error: Exception | None = None
     done = 0
     startup = 0.0
     t0 = time.perf_counter()
@@ -269,8 +274,10 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
                 break
     except KeyboardInterrupt:
         status = INTERRUPTED
+    except Exception as exc:  # saved as interrupted, then re-raised by the caller
+        status, error = INTERRUPTED, exc
     return RunSummary(status, done, total, metrics.result(), time.perf_counter() - t0, startup,
-                      method)
+                      method, error=error)
 
 
 def _python_chunk(setup: Setup, k0: int, n: int, total: int, X: FloatArray, V: FloatArray,
@@ -324,6 +331,8 @@ def simulate_in_memory(scenario: Scenario, *, allocator: str | None = None,
     """Run ``scenario`` and return its summary and all samples as arrays."""
     sink = MemorySink()
     summary = simulate(scenario, sink, allocator=allocator, chunk_size=chunk_size)
+    if summary.error is not None:
+        raise summary.error
     return summary, sink.arrays()
 
 
@@ -334,7 +343,8 @@ def run_scenario(loaded: LoadedScenario, output: Path, *, allocator: str | None 
 
     The file appears at ``output`` only when complete (or finished as
     interrupted/diverged); an exception that is not an interrupt still saves
-    the samples computed, with status ``interrupted``, before it propagates.
+    the samples computed and their metrics, with status ``interrupted``, before
+    it propagates.
     """
     from cdpr_cli.io.writer import ResultsWriter
 
@@ -344,11 +354,9 @@ def run_scenario(loaded: LoadedScenario, output: Path, *, allocator: str | None 
              "dt": float(scenario.simulation.dt)}
     with ResultsWriter(Path(output), n_samples(scenario), len(scenario.robot.cables), attrs,
                        loaded.text, loaded.resolved_json(), robot_arrays(scenario)) as writer:
-        try:
-            summary = simulate(scenario, writer, allocator=allocator, progress=progress,
-                               chunk_size=chunk_size)
-        except Exception:
-            writer.finish(INTERRUPTED, {})
-            raise
+        summary = simulate(scenario, writer, allocator=allocator, progress=progress,
+                           chunk_size=chunk_size)
         path = writer.finish(summary.status, summary.metrics)
+    if summary.error is not None:
+        raise summary.error
     return RunSummary(**{**summary.__dict__, "path": path})

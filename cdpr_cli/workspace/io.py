@@ -27,7 +27,7 @@ the end, so an interrupted run never leaves a truncated file at the output path.
 from __future__ import annotations
 
 import os
-import tempfile
+import secrets
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -94,8 +94,9 @@ def write_workspace(
 
     target = Path(out)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=target.name + ".tmp-", dir=target.parent)
-    os.close(fd)
+    # a fresh name next to the target (same file system, so the rename is atomic);
+    # h5py creates it with the usual permissions
+    tmp = target.with_name(f"{target.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}")
     try:
         with h5py.File(tmp, "w") as f:
             _fill(f, wmap, scenario_text, scenario_name, path_check)

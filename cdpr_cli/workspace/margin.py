@@ -22,9 +22,16 @@ produced within the bounds iff ``margin >= 0``.
 Facets (hyperplane shifting). Every facet of ``Z`` is parallel to the span of
 five linearly independent columns of ``W``; for a 5-column subset with normal
 ``n`` the two facets have offsets ``h(+n)`` and ``h(-n)``, with the support
-function ``h(n) = sum_j max(n.w_j tau_min_j, n.w_j tau_max_j)``. The support
-function is evaluated over *all* columns, so that every computed direction,
-even a badly conditioned one, gives a valid (conservative-side) bound.
+function ``h(n) = sum_j max(n.w_j tau_min_j, n.w_j tau_max_j)
+= n.W tau_mid + sum_j |n.w_j| (tau_max_j - tau_min_j) / 2``. It is evaluated over
+*all* columns (those of the subset contribute ~0), so that every computed
+direction, even a badly conditioned one, gives a valid supporting half-space of
+``Z``: it can never make an infeasible set look feasible, nor lower the margin
+of a feasible one. Subsets whose normal vanishes (the five columns
+span less than a hyperplane) are skipped; no facet is lost, since every facet is
+spanned by some five independent columns. The nearer of the two parallel facets
+is at ``(sum_j |n.w_j| (tau_max_j - tau_min_j) / 2 - |n.(W tau_mid - c)| - sum_i |n_i| d_i)
+/ |n|``; the box term is the support function of ``R``.
 
 Fast normals. Rather than 336 cofactor determinants per pose, ``W`` is reduced
 by Gauss-Jordan elimination with complete pivoting to ``G = B^-1 W``, whose
@@ -188,6 +195,8 @@ def margin_one(
     mu: FloatArray,
     tcols: IntArray,
     scratch: FloatArray,
+    gram: FloatArray,
+    rows: IntArray,
 ) -> tuple[float, int]:
     """Capacity margin (N, scaled units) of one wrench matrix; see the module docstring.
 
@@ -205,8 +214,8 @@ def margin_one(
         :func:`subset_tables` of m.
     rank_tol : float
         Relative pivot threshold for rank deficiency.
-    A, basis, nonbasis, used, mu, tcols, scratch : arrays
-        Scratch space: (6, m + 7), (6,), (m - 6,), (m,), (6,), (5,), (5, 5).
+    A, basis, nonbasis, used, mu, tcols, scratch, gram, rows : arrays
+        Scratch space: (6, m + 7), (6,), (m - 6,), (m,), (6,), (5,), (5, 5), (6, 6), (6,).
 
     Returns
     -------
@@ -219,11 +228,13 @@ def margin_one(
     ncol = m + 7
     for i in range(6):
         f = 1.0 if i < 3 else inv_length
+        acc = -centre[i]
         for j in range(m):
             A[i, j] = W[i, j] * f
+            acc += W[i, j] * 0.5 * (tmin[j] + tmax[j])
         for j in range(6):
             A[i, m + j] = 1.0 if i == j else 0.0
-        A[i, m + 6] = centre[i] * f
+        A[i, m + 6] = acc * f  # W tau_mid - c: offset of the set's centre from the wrench
     for j in range(m):
         used[j] = False
     # Gauss-Jordan with complete pivoting: A -> [B^-1 W | B^-1 | B^-1 c]
@@ -268,64 +279,76 @@ def margin_one(
             nonbasis[q] = j
             q += 1
     r = m - 6
+    # Gram matrix of the rows of B^-1: |n|^2 = mu^T (B^-1 B^-T)[M, M] mu
+    for i in range(6):
+        for j in range(i, 6):
+            acc = 0.0
+            for q in range(6):
+                acc += A[i, m + q] * A[j, m + q]
+            gram[i, j] = acc
+            gram[j, i] = acc
+    has_box = False
+    for i in range(6):
+        if half[i] != 0.0:
+            has_box = True
     margin = np.inf
     for t in range(sub_s.shape[0]):
         s = sub_s[t]
-        for a in range(s):
-            tcols[a] = nonbasis[sub_nb[t, a]]
-        miss = sub_miss[t]
-        _normal_in_g(A, s, miss, tcols, mu, scratch)
+        for a in range(s + 1):
+            rows[a] = sub_miss[t, a]
+        # normal in G coordinates, on the missing basis rows (no array views: no refcounts)
+        if s == 0:
+            mu[0] = 1.0
+        elif s == 1:
+            c0 = nonbasis[sub_nb[t, 0]]
+            mu[0] = A[rows[1], c0]
+            mu[1] = -A[rows[0], c0]
+        elif s == 2:
+            c0 = nonbasis[sub_nb[t, 0]]
+            c1 = nonbasis[sub_nb[t, 1]]
+            a0, a1, a2 = A[rows[0], c0], A[rows[1], c0], A[rows[2], c0]
+            b0, b1, b2 = A[rows[0], c1], A[rows[1], c1], A[rows[2], c1]
+            mu[0] = a1 * b2 - a2 * b1
+            mu[1] = a2 * b0 - a0 * b2
+            mu[2] = a0 * b1 - a1 * b0
+        else:
+            for a in range(s):
+                tcols[a] = nonbasis[sub_nb[t, a]]
+            _normal_in_g(A, s, rows, tcols, mu, scratch)
         size = 0.0
         for a in range(s + 1):
             size += abs(mu[a])
         if not (size > 1e-14):
             continue  # degenerate subset: the 5 columns span less than a hyperplane
-        hp = 0.0  # support function h(+n) and -h(-n) over every column
-        hm = 0.0
+        # support function h(+-n) = +-n.W tau_mid + sum_j |n.w_j| (tmax_j - tmin_j) / 2
+        rho = 0.0
         for a in range(s + 1):  # basis columns in M: n . w = mu_a
-            c = mu[a]
-            col = basis[miss[a]]
-            lo = c * tmin[col]
-            hi = c * tmax[col]
-            if hi >= lo:
-                hp += hi
-                hm += lo
-            else:
-                hp += lo
-                hm += hi
-        for b in range(r):  # non-basis columns
+            col = basis[rows[a]]
+            rho += abs(mu[a]) * (tmax[col] - tmin[col])
+        for b in range(r):  # non-basis columns (those in T give ~0)
             col = nonbasis[b]
             c = 0.0
             for a in range(s + 1):
-                c += mu[a] * A[miss[a], col]
-            lo = c * tmin[col]
-            hi = c * tmax[col]
-            if hi >= lo:
-                hp += hi
-                hm += lo
-            else:
-                hp += lo
-                hm += hi
-        proj = 0.0
-        for a in range(s + 1):
-            proj += mu[a] * A[miss[a], m + 6]
+                c += mu[a] * A[rows[a], col]
+            rho += abs(c) * (tmax[col] - tmin[col])
+        e = 0.0  # n . (W tau_mid - c)
         nn = 0.0
+        for a in range(s + 1):
+            e += mu[a] * A[rows[a], m + 6]
+            for b in range(s + 1):
+                nn += mu[a] * mu[b] * gram[rows[a], rows[b]]
         box = 0.0
-        for i in range(6):
-            ni = 0.0
-            for a in range(s + 1):
-                ni += mu[a] * A[miss[a], m + i]
-            nn += ni * ni
-            box += abs(ni) * half[i] * (1.0 if i < 3 else inv_length)
+        if has_box:
+            for i in range(6):
+                ni = 0.0
+                for a in range(s + 1):
+                    ni += mu[a] * A[rows[a], m + i]
+                box += abs(ni) * half[i] * (1.0 if i < 3 else inv_length)
         if not (nn > 0.0):
             continue
-        inv_norm = 1.0 / np.sqrt(nn)
-        d_plus = (hp - proj - box) * inv_norm
-        d_minus = (proj - hm - box) * inv_norm
-        if d_plus < margin:
-            margin = d_plus
-        if d_minus < margin:
-            margin = d_minus
+        d = (0.5 * rho - abs(e) - box) / np.sqrt(nn)  # the nearer of the two facets
+        if d < margin:
+            margin = d
     return margin, 0
 
 
@@ -362,11 +385,14 @@ def _margins_of_poses(
         mu = np.empty(6)
         tcols = np.empty(5, dtype=np.int64)
         scratch = np.empty((5, 5))
+        gram = np.empty((6, 6))
+        rows = np.empty(6, dtype=np.int64)
         for k in range(lo, hi):
             wrench_matrix_into(poses[k], base, platform, W, R)
             ci = k if per_centre else 0
             val, st = margin_one(W, centres[ci], half, tmin, tmax, inv_length, sub_s, sub_miss,
-                                 sub_nb, rank_tol, A, basis, nonbasis, used, mu, tcols, scratch)
+                                 sub_nb, rank_tol, A, basis, nonbasis, used, mu, tcols, scratch,
+                             gram, rows)
             out_margin[k] = val
             out_status[k] = st
 
@@ -396,10 +422,13 @@ def _margins_of_matrices(
     mu = np.empty(6)
     tcols = np.empty(5, dtype=np.int64)
     scratch = np.empty((5, 5))
+    gram = np.empty((6, 6))
+    rows = np.empty(6, dtype=np.int64)
     for k in range(n):
         ci = k if per_centre else 0
         val, st = margin_one(Ws[k], centres[ci], half, tmin, tmax, inv_length, sub_s, sub_miss,
-                             sub_nb, rank_tol, A, basis, nonbasis, used, mu, tcols, scratch)
+                             sub_nb, rank_tol, A, basis, nonbasis, used, mu, tcols, scratch,
+                             gram, rows)
         out_margin[k] = val
         out_status[k] = st
 

@@ -37,6 +37,11 @@ def _margin_label(criterion: str, length: float) -> str:
     return f"capacity margin [N]  (moments / L, L = {length:.3g} m)"
 
 
+def _banded(values: FloatArray, tolerance: float) -> FloatArray:
+    """Values within the boundary band set to 0, so rounding noise is not coloured."""
+    return np.where(np.abs(values) <= tolerance, 0.0, values)
+
+
 def _norm(values: FloatArray) -> Any:
     from matplotlib.colors import Normalize, TwoSlopeNorm
 
@@ -92,7 +97,7 @@ def slices_figure(wmap: WorkspaceMap, robot: WorkspaceRobot, axis: str = "z",
     u, v = [i for i in range(3) if i != a]
     g = wmap.grid
     coords = (g.x, g.y, g.z)
-    values = wmap.margin_all
+    values = _banded(wmap.margin_all, wmap.tolerance)
     idx = _pick(values.shape[a], count)
     ncols = min(3, len(idx))
     nrows = (len(idx) + ncols - 1) // ncols
@@ -225,10 +230,11 @@ def path_figure(check: PathCheck, robot: WorkspaceRobot, frame: Box | None,
     fig = Figure(figsize=(12.0, 5.2), dpi=DPI, layout="constrained")
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
     ax = fig.add_subplot(1, 2, 2)
-    norm = _norm(check.margin)
+    shown = _banded(check.margin, check.tolerance)
+    norm = _norm(shown)
     p = check.pose
     step = max(1, p.shape[0] // 4000)  # at most ~4000 markers in the 3-D view
-    sc = ax3.scatter(p[::step, 0], p[::step, 1], p[::step, 2], c=check.margin[::step],
+    sc = ax3.scatter(p[::step, 0], p[::step, 1], p[::step, 2], c=shown[::step],
                      cmap="RdBu", norm=norm, s=4, depthshade=False, linewidths=0)
     i = check.argmin
     ax3.scatter([p[i, 0]], [p[i, 1]], [p[i, 2]], marker="x", s=80, c="m", depthshade=False,
