@@ -69,7 +69,7 @@ def stats(values: Sequence[float]) -> dict[str, Any]:
 def fmt_spread(s: dict[str, Any], scale: float = 1.0, unit: str = "", digits: int = 3) -> str:
     """``median [min-max] unit`` with ``digits`` significant digits."""
     def g(v: float) -> str:
-        return f"{v * scale:,.{digits}g}" if abs(v * scale) < 1e4 else f"{v * scale:,.0f}"
+        return f"{v * scale:,.{digits}g}" if abs(v * scale) < 1e3 else f"{v * scale:,.0f}"
     return f"{g(s['median'])} [{g(s['min'])}-{g(s['max'])}]{(' ' + unit) if unit else ''}"
 
 

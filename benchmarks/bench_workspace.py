@@ -29,6 +29,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -71,20 +72,36 @@ def versions() -> dict[str, str]:
             "cdpr": __version__, "platform": platform.platform()}
 
 
-def timed(fn: Callable[[], Any], repeats: int) -> list[float]:
-    """Wall times (s) of ``repeats`` calls."""
-    out = []
+def _cpu(children: bool = False) -> float:
+    """User + system CPU time (s) of this process (all threads) or of its children."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN if children else resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def timed(fn: Callable[[], Any], repeats: int, children: bool = False
+          ) -> tuple[list[float], list[float]]:
+    """Wall and CPU times (s) of ``repeats`` calls."""
+    wall, cpu = [], []
     for _ in range(repeats):
+        c = _cpu(children)
         t = time.perf_counter()
         fn()
-        out.append(time.perf_counter() - t)
-    return out
+        wall.append(time.perf_counter() - t)
+        cpu.append(_cpu(children) - c)
+    return wall, cpu
 
 
-def stats(times: list[float], per: int) -> dict[str, float]:
-    """Median and min-max of a list of times, and per-item figures (``per`` items each)."""
+def stats(measured: tuple[list[float], list[float]], per: int) -> dict[str, float]:
+    """Median and min-max of wall times, per-item figures (``per`` items each), CPU time.
+
+    ``cpu_per_wall`` near the number of jobs means the threads really ran in
+    parallel; near 1 on a 2-job run means the machine had no second core free.
+    """
+    times, cpu = measured
     med = statistics.median(times)
     return {"median_s": med, "min_s": min(times), "max_s": max(times), "repeats": len(times),
+            "cpu_median_s": statistics.median(cpu),
+            "cpu_per_wall": statistics.median(c / w for c, w in zip(cpu, times, strict=True)),
             "items": per, "per_item_us": 1e6 * med / per,
             "per_item_us_min": 1e6 * min(times) / per, "per_item_us_max": 1e6 * max(times) / per,
             "items_per_s": per / med, "items_per_s_min": per / max(times),
@@ -157,22 +174,16 @@ def main() -> None:
     # a 1,000,000-point map, 2 jobs: library call and the whole command
     grid = build_grid((0, 0, 0), (2, 2, 4), (0.02, 0.02, 0.04))
     assert grid.n_points == 1_000_000
-    map_times = []
-    for _ in range(max(2, repeats // 2)):
-        t = time.perf_counter()
-        wmap = compute_map(robot, grid, [(0.0, 0.0, 0.0)], jobs=2)
-        map_times.append(time.perf_counter() - t)
+    maps: list[Any] = []
+    map_times = timed(lambda: maps.append(compute_map(robot, grid, [(0.0, 0.0, 0.0)], jobs=2)),
+                      max(2, repeats // 2))
     report["map_1M_jobs2"] = stats(map_times, grid.n_points)
-    report["map_1M_jobs2"]["feasible_fraction"] = wmap.summary()["feasible_fraction"]
-    cli_times = []
+    report["map_1M_jobs2"]["feasible_fraction"] = maps[-1].summary()["feasible_fraction"]
     with tempfile.TemporaryDirectory() as tmp:
-        for _ in range(max(2, repeats // 2)):
-            t = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "cdpr_cli", "workspace", str(CASE1),
-                            "--resolution", "0.02,0.02,0.04", "--jobs", "2", "-o",
-                            str(Path(tmp) / "ws.h5")], check=True, capture_output=True,
-                           cwd=ROOT)
-            cli_times.append(time.perf_counter() - t)
+        command = [sys.executable, "-m", "cdpr_cli", "workspace", str(CASE1), "--resolution",
+                   "0.02,0.02,0.04", "--jobs", "2", "-o", str(Path(tmp) / "ws.h5")]
+        cli_times = timed(lambda: subprocess.run(command, check=True, capture_output=True,
+                                                 cwd=ROOT), max(2, repeats // 2), children=True)
     report["cli_1M_jobs2"] = stats(cli_times, grid.n_points)
 
     # oracles on the same kind of poses, one LP / BVLS per pose
@@ -223,9 +234,11 @@ def main() -> None:
     for name, s, unit in rows:
         if unit == "poses/s":
             print(f"{name:40s} {s['items_per_s']:>12,.0f}/s {s['items_per_s_min']:>12,.0f} .. "
-                  f"{s['items_per_s_max']:,.0f}  ({s['per_item_us']:.2f} us/pose)")
+                  f"{s['items_per_s_max']:,.0f}  ({s['per_item_us']:.2f} us/pose, "
+                  f"CPU/wall {s['cpu_per_wall']:.2f})")
         elif unit == "s":
-            print(f"{name:40s} {s['median_s']:>13.2f}s {s['min_s']:>12.2f} .. {s['max_s']:.2f}")
+            print(f"{name:40s} {s['median_s']:>13.2f}s {s['min_s']:>12.2f} .. {s['max_s']:.2f}"
+                  f"  (CPU/wall {s['cpu_per_wall']:.2f})")
         else:
             print(f"{name:40s} {s['per_item_us']:>11.1f} us {s['per_item_us_min']:>12.1f} .. "
                   f"{s['per_item_us_max']:.1f}")

@@ -143,8 +143,15 @@ def slices_figure(wmap: WorkspaceMap, robot: WorkspaceRobot, axis: str = "z",
         worst = f"worst of {K} orientations"
     else:
         worst = "orientation (" + ", ".join(f"{v:.3g}" for v in wmap.orientations[0]) + ") rad"
+    required = ""
+    if wmap.criterion == "wrench_feasible":
+        h = wmap.half_widths
+        required = ("\nrequired wrench: gravity compensation" if not np.any(h) else
+                    "\nrequired wrench: gravity compensation + box of half-widths "
+                    f"({h[0]:.3g}, {h[1]:.3g}, {h[2]:.3g}) N, ({h[3]:.3g}, {h[4]:.3g}, "
+                    f"{h[5]:.3g}) N m")
     fig.suptitle(f"{title + ': ' if title else ''}{wmap.criterion.replace('_', '-')} margin, "
-                 f"{worst}; black line: feasible boundary; triangles: base points",
+                 f"{worst}; black line: feasible boundary; triangles: base points{required}",
                  fontsize=10)
     return fig
 
