@@ -182,6 +182,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         command = [sys.executable, "-m", "cdpr_cli", "workspace", str(CASE1), "--resolution",
                    "0.02,0.02,0.04", "--jobs", "2", "-o", str(Path(tmp) / "ws.h5")]
+        # one untimed run fills the kernel cache for the current sources
+        subprocess.run(command, check=True, capture_output=True, cwd=ROOT)
         cli_times = timed(lambda: subprocess.run(command, check=True, capture_output=True,
                                                  cwd=ROOT), max(2, repeats // 2), children=True)
     report["cli_1M_jobs2"] = stats(cli_times, grid.n_points)

@@ -45,12 +45,13 @@ def test_case1_tracks_within_bounds(case1_bvls) -> None:
 
 
 def test_qp_and_bvls_close_the_same_loop(case1_path, case1_bvls) -> None:
-    """Both pick the minimum-norm tension: DAQP (outside oracle) reproduces the BVLS run."""
-    sc = load_scenario(case1_path, ["simulation.duration=2"]).model
-    _, qp = simulate_in_memory(sc, allocator="qp")
+    """Both pick the minimum-norm tension: DAQP (outside oracle) reproduces the whole BVLS
+    run of case 1 (it did not at DAQP's default 1e-6 tolerance: clipped -1e-6 N tensions)."""
+    _, qp = simulate_in_memory(load_scenario(case1_path).model, allocator="qp")
     bvls = case1_bvls[1]
-    np.testing.assert_allclose(qp["pose"], bvls["pose"][: len(qp["pose"])], atol=1e-9)
-    np.testing.assert_allclose(qp["tension_applied"], bvls["tension_applied"][:2001], atol=1e-5)
+    np.testing.assert_allclose(qp["pose"], bvls["pose"], atol=1e-12)
+    np.testing.assert_allclose(qp["tension_applied"], bvls["tension_applied"], atol=1e-6)
+    assert qp["residual"].max() < 1e-10
 
 
 @pytest.mark.parametrize("allocator", ["bvls", "nullspace", "pinv", "qp"])

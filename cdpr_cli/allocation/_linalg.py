@@ -51,27 +51,30 @@ def householder_qr(M: FloatArray, nr: int, nc: int, V: FloatArray, beta: FloatAr
 
     On return the upper triangle of ``M`` holds R (columns in pivoted order),
     ``V[:, j]`` / ``beta[j]`` the j-th reflector ``I - beta v v^T`` acting on rows
-    ``j:nr``, and ``perm[j]`` the original index of pivoted column j.
+    ``j:nr``, and ``perm[j]`` the original index of pivoted column j. With
+    ``pivot``, ``beta`` (length >= nc) first serves for the downdated column norms.
     """
     for j in range(nc):
         perm[j] = j
     kmax = min(nr, nc)
     r00 = 0.0
+    if pivot:  # squared column norms, downdated as rows are eliminated
+        for c in range(nc):
+            s = 0.0
+            for r in range(nr):
+                s += M[r, c] * M[r, c]
+            beta[c] = s
     for j in range(kmax):
         if pivot:
             best = j
-            bestn = -1.0
-            for c in range(j, nc):
-                s = 0.0
-                for r in range(j, nr):
-                    s += M[r, c] * M[r, c]
-                if s > bestn:
-                    bestn = s
+            for c in range(j + 1, nc):
+                if beta[c] > beta[best]:
                     best = c
             if best != j:
                 for r in range(nr):
                     M[r, j], M[r, best] = M[r, best], M[r, j]
                 perm[j], perm[best] = perm[best], perm[j]
+                beta[j], beta[best] = beta[best], beta[j]
         alpha = 0.0
         for r in range(j, nr):
             alpha += M[r, j] * M[r, j]
@@ -89,7 +92,6 @@ def householder_qr(M: FloatArray, nr: int, nc: int, V: FloatArray, beta: FloatAr
         for r in range(j, nr):
             vnorm2 += V[r, j] * V[r, j]
         b = 2.0 / vnorm2
-        beta[j] = b
         M[j, j] = -sgn * alpha
         for r in range(j + 1, nr):
             M[r, j] = 0.0
@@ -100,6 +102,9 @@ def householder_qr(M: FloatArray, nr: int, nc: int, V: FloatArray, beta: FloatAr
             s *= b
             for r in range(j, nr):
                 M[r, c] -= s * V[r, j]
+            if pivot:
+                beta[c] -= M[j, c] * M[j, c]
+        beta[j] = b
     return kmax
 
 
@@ -139,6 +144,27 @@ def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: Floa
     """
     nr = A.shape[0]
     M = wk.M
+    w = wk.w
+    if nc > nr:
+        # wide: one QR of A^T P = Q R (pivoting over A's rows) gives the minimum-norm
+        # solution when A has full row rank: R^T y = P^T b, z = Q [y; 0]
+        for j in range(nc):
+            cj = cols[j]
+            for r in range(nr):
+                M[j, r] = A[r, cj]
+        rank = householder_qr(M, nc, nr, wk.V, wk.beta, wk.perm, True)
+        if rank == nr:
+            for j in range(nr):
+                s = b[wk.perm[j]]
+                for c in range(j):
+                    s -= M[c, j] * w[c]
+                w[j] = s / M[j, j]
+            for j in range(nr, nc):
+                w[j] = 0.0
+            apply_q(wk.V, wk.beta, nr, nc, w)
+            for j in range(nc):
+                z[j] = w[j]
+            return rank
     for j in range(nc):
         cj = cols[j]
         for r in range(nr):
@@ -148,7 +174,6 @@ def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: Floa
         rhs[r] = b[r]
     rank = householder_qr(M, nr, nc, wk.V, wk.beta, wk.perm, True)
     apply_qt(wk.V, wk.beta, rank, nr, rhs)
-    w = wk.w
     if rank == nc:
         for j in range(nc - 1, -1, -1):
             s = rhs[j]

@@ -68,6 +68,10 @@ class BvlsWork(NamedTuple):
     Lw: FloatArray  # (m, m) their Gram-Schmidt coefficients
     ws: IntArray  # (m,) working set (constraint ids)
     mu: FloatArray  # (m,) multipliers
+    rank: IntArray  # (1,) rank of W found by null_space
+    G: FloatArray  # (m, m) W^T W
+    c: FloatArray  # (m,) W^T U
+    L: FloatArray  # (m, m) Cholesky factor of G restricted to the free set
 
 
 def make_bvls_work(m: int) -> BvlsWork:
@@ -78,7 +82,52 @@ def make_bvls_work(m: int) -> BvlsWork:
         np.zeros(m), np.zeros(6), np.zeros((m, m)), np.zeros((m, 6)), np.zeros((m, 6)),
         np.zeros(6), np.zeros(6, np.int64), np.zeros(m), np.zeros(m), np.zeros(m),
         np.zeros((m, m)), np.zeros((m, m)), np.zeros(m, np.int64), np.zeros(m),
+        np.zeros(1, np.int64), np.zeros((m, m)), np.zeros(m), np.zeros((m, m)),
     )
+
+
+@numba.njit(cache=True)
+def _cholesky_free(x: FloatArray, wk: BvlsWork, nf: int) -> bool:
+    """Normal equations ``G_FF z = c_F - G_FB x_B`` by Cholesky; False if G_FF is singular.
+
+    Only for ``nf <= 6`` free columns: squaring the condition number costs
+    nothing at the condition numbers of wrench matrices, and a full-rank pivot
+    test sends the rest to the QR path.
+    """
+    G, L, cols, z = wk.G, wk.L, wk.cols, wk.z
+    m = x.shape[0]
+    gmax = 0.0
+    for a in range(nf):
+        gmax = max(gmax, G[cols[a], cols[a]])
+    for a in range(nf):
+        ja = cols[a]
+        for b in range(a + 1):
+            s = G[ja, cols[b]]
+            for k in range(b):
+                s -= L[a, k] * L[b, k]
+            if a == b:
+                if s <= 1e-10 * gmax:
+                    return False
+                L[a, a] = np.sqrt(s)
+            else:
+                L[a, b] = s / L[b, b]
+        # right-hand side c_F - G_FB x_B
+        s = wk.c[ja]
+        for j in range(m):
+            if wk.onb[j] != 0:
+                s -= G[ja, j] * x[j]
+        z[a] = s
+    for a in range(nf):
+        s = z[a]
+        for k in range(a):
+            s -= L[a, k] * z[k]
+        z[a] = s / L[a, a]
+    for a in range(nf - 1, -1, -1):
+        s = z[a]
+        for k in range(a + 1, nf):
+            s -= L[k, a] * z[k]
+        z[a] = s / L[a, a]
+    return True
 
 
 @numba.njit(cache=True)
@@ -86,17 +135,19 @@ def _solve_free(W: FloatArray, U: FloatArray, x: FloatArray, wk: BvlsWork) -> in
     """Least squares on the free columns with the bound ones fixed; ``wk.z`` in free order."""
     p, m = W.shape
     nf = 0
-    for r in range(p):
-        wk.r[r] = U[r]
     for j in range(m):
         if wk.onb[j] == 0:
             wk.cols[nf] = j
             nf += 1
-        else:
+    if nf == 0 or (nf <= p and _cholesky_free(x, wk, nf)):
+        return nf
+    for r in range(p):
+        wk.r[r] = U[r]
+    for j in range(m):
+        if wk.onb[j] != 0:
             for r in range(p):
                 wk.r[r] -= W[r, j] * x[j]
-    if nf > 0:
-        minnorm_lstsq(W, wk.cols, nf, wk.r, wk.z, wk.lsq)
+    minnorm_lstsq(W, wk.cols, nf, wk.r, wk.z, wk.lsq)
     return nf
 
 
@@ -127,6 +178,17 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
     """
     p, m = W.shape
     onb = wk.onb
+    for a in range(m):  # Gram matrix and W^T U for the normal-equation solves
+        s = 0.0
+        for r in range(p):
+            s += W[r, a] * U[r]
+        wk.c[a] = s
+        for b in range(a + 1):
+            s = 0.0
+            for r in range(p):
+                s += W[r, a] * W[r, b]
+            wk.G[a, b] = s
+            wk.G[b, a] = s
     # start: clipped minimum-norm least-squares point, then shrink the free set
     # until the least-squares point on it is within bounds (SciPy's initialisation)
     for j in range(m):
@@ -215,6 +277,7 @@ def null_space(W: FloatArray, wk: BvlsWork) -> int:
         for r in range(p):
             Wt[j, r] = W[r, j]
     rank = householder_qr(Wt, m, p, wk.Vn, wk.betan, wk.permn, True)
+    wk.rank[0] = rank
     d = m - rank
     col = wk.p
     for k in range(d):
@@ -379,15 +442,17 @@ def dual_projection(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray
 
 @numba.njit(cache=True)
 def project_nearest(W: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArray,
-                    x: FloatArray, wk: BvlsWork, max_iter: int) -> int:
+                    x: FloatArray, wk: BvlsWork, max_iter: int, d: int = -1) -> int:
     """Move the feasible ``x`` to the point of ``{x + N lam} within bounds`` nearest ``ref``.
 
     Primal active-set method on ``min 0.5 ||lam - lt||^2``, ``lt = N^T (ref - x)``,
     subject to ``lo <= x + N lam <= hi`` (constraint id j: upper bound of cable j,
-    id m + j: lower bound). Returns a status.
+    id m + j: lower bound). ``d >= 0`` says ``wk.N[:, :d]`` already holds the null
+    space of this W. Returns a status.
     """
     m = x.shape[0]
-    d = null_space(W, wk)
+    if d < 0:
+        d = null_space(W, wk)
     if d == 0:
         return STATUS_OK
     N, lam, lt, p = wk.N, wk.lam, wk.lt, wk.p
@@ -507,8 +572,9 @@ def bvls_nearest(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
         residual_norm(W, U, out) <= RESIDUAL_RTOL * (1.0 + unorm)
     ):
         return STATUS_OK  # U is reachable: its minimisers are exactly {W tau = U} in bounds
+    d = W.shape[1] - wk.rank[0]  # dual_projection left the null space of W in wk.N
     status = bvls_phase1(W, U, lo, hi, out, wk, max_iter, 1e-13 * (1.0 + unorm))
-    status |= project_nearest(W, lo, hi, ref, out, wk, max_iter)
+    status |= project_nearest(W, lo, hi, ref, out, wk, max_iter, d)
     if residual_norm(W, U, out) > RESIDUAL_RTOL * (1.0 + unorm):
         status |= STATUS_RESIDUAL
     return status

@@ -22,8 +22,10 @@ from cdpr_cli.errors import UnknownNameError
 
 FloatArray = NDArray[np.float64]
 
-# first-order solvers stop at 1e-3 by default, far from an equality constraint
+# solvers' default tolerances leave ~1e-6 N of bound violation (DAQP) or ~1e-3 (first-order
+# methods), which clipping turns into a wrench error; ask for the equality to hold
 _TIGHT: dict[str, dict[str, Any]] = {
+    "daqp": {"primal_tol": 1e-12},
     "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200_000},
     "scs": {"eps_abs": 1e-10, "eps_rel": 1e-10},
 }

@@ -90,7 +90,9 @@ class ResultsWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.tmp = self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}")
         self.n = 0
-        self.f = h5py.File(self.tmp, "w")
+        # no chunk cache: chunks are written whole and never reread, and the cache
+        # grows with the number of chunks (memory would grow with run length)
+        self.f = h5py.File(self.tmp, "w", rdcc_nbytes=0)
         f = self.f
         f.attrs.update({
             "format": FORMAT, "format_version": FORMAT_VERSION, "cdpr_version": __version__,
