@@ -41,7 +41,7 @@ def test_map_layout_and_summary(tmp_path: Path) -> None:
                                "--wrench-box", "2,2,2,0.2,0.2,0.2")
     assert code == 0, stderr
     assert "feasible volume:" in stdout and "m^3" in stdout
-    assert re.search(r"margin N.*min -?\d.*median -?\d.*max -?\d", stdout)
+    assert re.search(r"margin \[N\].*min -?\d.*median -?\d.*max -?\d", stdout)
     assert [p.name for p in tmp_path.iterdir()] == ["ws.h5"]  # no temporary file left
     with h5py.File(out, "r") as f:
         assert f.attrs["format"] == "cdpr-workspace"

@@ -170,11 +170,13 @@ def _gradient(W: FloatArray, U: FloatArray, x: FloatArray, g: FloatArray) -> flo
 
 @numba.njit(cache=True)
 def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x: FloatArray,
-                wk: BvlsWork, max_iter: int, tol: float) -> int:
+                wk: BvlsWork, max_iter: int, tol: float, have_qr: bool = False) -> int:
     """Stark-Parker BVLS: write a minimiser of ``||W x - U||`` within bounds into ``x``.
 
     Returns a status (``STATUS_MAX_ITER`` when the iteration cap was hit).
     ``tol`` bounds the KKT violation of the gradient (N^2 scale of ``W^T r``).
+    ``have_qr`` says :func:`null_space` already factorised this W (its first
+    least-squares point, ``W+ U``, then costs two triangular solves).
     """
     p, m = W.shape
     onb = wk.onb
@@ -193,8 +195,15 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
     # until the least-squares point on it is within bounds (SciPy's initialisation)
     for j in range(m):
         onb[j] = 0
+        wk.cols[j] = j
+    first = True
     while True:
-        nf = _solve_free(W, U, x, wk)
+        if first and have_qr and wk.rank[0] == p:
+            _minnorm_from_qr(wk, p, m, p, U, wk.z)
+            nf = m
+        else:
+            nf = _solve_free(W, U, x, wk)
+        first = False
         if nf == 0:
             break
         violated = False
@@ -573,7 +582,7 @@ def bvls_nearest(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     ):
         return STATUS_OK  # U is reachable: its minimisers are exactly {W tau = U} in bounds
     d = W.shape[1] - wk.rank[0]  # dual_projection left the null space of W in wk.N
-    status = bvls_phase1(W, U, lo, hi, out, wk, max_iter, 1e-13 * (1.0 + unorm))
+    status = bvls_phase1(W, U, lo, hi, out, wk, max_iter, 1e-13 * (1.0 + unorm), True)
     status |= project_nearest(W, lo, hi, ref, out, wk, max_iter, d)
     if residual_norm(W, U, out) > RESIDUAL_RTOL * (1.0 + unorm):
         status |= STATUS_RESIDUAL

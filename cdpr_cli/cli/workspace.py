@@ -164,15 +164,15 @@ def _report(name: str, wmap: Any, settings: Any, written: Path, figures: list[Pa
     s = wmap.summary()
     nx, ny, nz = wmap.grid.shape
     hx, hy, hz = wmap.grid.spacing
-    unit = "N" if wmap.criterion == "wrench_feasible" else "(dimensionless)"
+    unit = "[N]" if wmap.criterion == "wrench_feasible" else "[-]"
     lines = [
         f"workspace of {name}: {wmap.criterion}, grid {nx} x {ny} x {nz} = {s['n_points']:,} "
         f"points (spacing {hx:.4g} x {hy:.4g} x {hz:.4g} m, bounds from {settings.bounds_from}), "
         f"{s['n_orientations']} orientation(s)",
         f"feasible volume: {s['feasible_volume']:.6g} m^3 ({100 * s['feasible_fraction']:.2f} % "
         f"of the grid, {s['n_feasible']:,} points)",
-        f"margin {unit}, moments divided by L = {wmap.moment_length:.4g} m, worst orientation per "
-        f"point: min {s['margin_min']:.6g}, median {s['margin_median']:.6g}, "
+        f"margin {unit} (moments divided by L = {wmap.moment_length:.4g} m), worst orientation "
+        f"per point: min {s['margin_min']:.6g}, median {s['margin_median']:.6g}, "
         f"max {s['margin_max']:.6g}",
         f"computed {wmap.margin.size:,} poses in {s['elapsed']:.3g} s "
         f"({s['poses_per_second']:,.0f} poses/s, {s['jobs']} job(s)); "
