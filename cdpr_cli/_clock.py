@@ -18,5 +18,5 @@ _clock_gettime = types.ExternalFunction("clock_gettime", types.int32(types.int32
 @numba.njit(cache=True)
 def monotonic_ns(buf: NDArray[np.int64]) -> int:
     """Nanoseconds of CLOCK_MONOTONIC; ``buf`` is a scratch (2,) int64 array (a timespec)."""
-    _clock_gettime(_CLOCK_MONOTONIC, buf.ctypes)
+    _clock_gettime(_CLOCK_MONOTONIC, buf.ctypes)  # type: ignore[call-overload]
     return buf[0] * 1_000_000_000 + buf[1]

@@ -21,7 +21,7 @@ def _problems(robot: dict, K: int, seed: int, scale: float = 1.0
     poses = np.c_[rng.uniform(0.3, 1.7, (K, 2)), rng.uniform(0.5, 3.5, K),
                   rng.uniform(-0.3, 0.3, (K, 3))]
     W = wrench_matrices(poses, robot["base_points"], robot["platform_points"])
-    U = np.c_[rng.normal(0, 30, (K, 3)) + [0, 0, 98], rng.normal(0, 3, (K, 3))] * scale
+    U = np.c_[rng.normal(0, 30, (K, 3)) + np.array([0, 0, 98]), rng.normal(0, 3, (K, 3))] * scale
     return W, U
 
 
@@ -106,8 +106,9 @@ def test_bvls_tensions_are_continuous_along_a_slow_path(robot: dict, reference: 
 
 
 def test_qp_matches_a_direct_daqp_call(robot: dict) -> None:
-    import daqp
     from ctypes import c_int
+
+    import daqp
 
     W, U = _problems(robot, 200, seed=5)
     res = allocate_batch("qp", W, U, LO, HI, reference=10.0)

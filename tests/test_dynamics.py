@@ -71,7 +71,7 @@ def test_rk4_is_fourth_order() -> None:
     def final(h: float) -> np.ndarray:
         X, V = np.zeros(6), np.array([0.0, 0.0, 0.0, 0.5, 1.0, -0.4])
         wk = make_rk4_work(0)
-        for _ in range(int(round(1.0 / h))):
+        for _ in range(round(1.0 / h)):
             rk4_step(plant, X, V, np.zeros(0), np.zeros(6), h, wk)
         return np.r_[X, V]
 

@@ -20,13 +20,13 @@ def test_parse_and_expand_grid(tmp_path: Path) -> None:
     assert len(points) == 4
     assert points[3].overrides == ("seed=3", "allocator.method=nullspace", "robot.frame=[3,3,4]")
     assert points[0].output == tmp_path / "s-0000.h5"
-    with pytest.raises(ScenarioError, match="expected KEY=V1,V2"):
+    with pytest.raises(ScenarioError, match=r"expected KEY=V1,V2"):
         parse_params(["simulation.dt"])
 
 
 def test_every_point_is_validated_first(case1_path: Path, tmp_path: Path) -> None:
     points = expand_grid({"simulation.dt": ["0.001", "-1"]}, [], tmp_path, "s")
-    with pytest.raises(ScenarioError, match="simulation.dt"):
+    with pytest.raises(ScenarioError, match=r"simulation\.dt"):
         validate_points(case1_path, points)
 
 

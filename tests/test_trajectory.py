@@ -16,7 +16,7 @@ def test_derivatives_match_finite_differences(case1_path) -> None:
     traj = _case1(case1_path)
     t = np.linspace(0.01, traj.duration - 0.01, 997)
     h = 1e-5
-    pose, vel, acc = traj.evaluate(t)
+    _, vel, acc = traj.evaluate(t)
     p_plus, v_plus, _ = traj.evaluate(t + h)
     p_minus, v_minus, _ = traj.evaluate(t - h)
     np.testing.assert_allclose(vel, (p_plus - p_minus) / (2 * h), atol=1e-8)

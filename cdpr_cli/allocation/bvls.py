@@ -34,10 +34,6 @@ from cdpr_cli.allocation._linalg import (
     make_lsq_work,
     minnorm_lstsq,
 )
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
-
 from cdpr_cli.allocation.status import (
     RESIDUAL_RTOL,
     STATUS_MAX_ITER,
@@ -45,6 +41,9 @@ from cdpr_cli.allocation.status import (
     STATUS_RESIDUAL,
     residual_norm,
 )
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 
 
 class BvlsWork(NamedTuple):
@@ -180,17 +179,17 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
     """
     p, m = W.shape
     onb = wk.onb
-    for a in range(m):  # Gram matrix and W^T U for the normal-equation solves
+    for ca in range(m):  # Gram matrix and W^T U for the normal-equation solves
         s = 0.0
         for r in range(p):
-            s += W[r, a] * U[r]
-        wk.c[a] = s
-        for b in range(a + 1):
+            s += W[r, ca] * U[r]
+        wk.c[ca] = s
+        for cb in range(ca + 1):
             s = 0.0
             for r in range(p):
-                s += W[r, a] * W[r, b]
-            wk.G[a, b] = s
-            wk.G[b, a] = s
+                s += W[r, ca] * W[r, cb]
+            wk.G[ca, cb] = s
+            wk.G[cb, ca] = s
     # start: clipped minimum-norm least-squares point, then shrink the free set
     # until the least-squares point on it is within bounds (SciPy's initialisation)
     for j in range(m):

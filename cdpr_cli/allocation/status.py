@@ -8,7 +8,7 @@ from numpy.typing import NDArray
 
 STATUS_OK = 0
 STATUS_RESIDUAL = 1
-"""``||W tau - U|| > RESIDUAL_RTOL (1 + ||U||)``: the wrench was not met (infeasible within bounds)."""
+"""``||W tau - U|| > RESIDUAL_RTOL (1 + ||U||)``: the wrench was not met (within bounds)."""
 STATUS_MAX_ITER = 2
 """An active-set phase hit its iteration cap; the answer is the best found."""
 STATUS_OUT_OF_BOUNDS = 4

@@ -49,18 +49,24 @@ class _LazyProgress:
             self.bar.stop()
 
 
+SCENARIO_ARGUMENT = typer.Argument(..., help="Scenario YAML file.")
+OUTPUT_OPTION = typer.Option(None, "-o", "--output",
+                             help="Results file (default results/<name>.h5).")
+ALLOCATOR_OPTION = typer.Option(
+    None, "--allocator", "-a", help="Override the scenario's allocator (bvls, nullspace, ...)."
+)
+SET_OPTION = typer.Option(
+    [], "--set", help="Override a field before validation, e.g. simulation.dt=0.002."
+)
+QUIET_OPTION = typer.Option(False, "--quiet", "-q", help="No progress bar.")
+
+
 def command(
-    scenario: Path = typer.Argument(..., help="Scenario YAML file."),
-    output: Path | None = typer.Option(
-        None, "-o", "--output", help="Results file (default results/<name>.h5)."
-    ),
-    allocator: str | None = typer.Option(
-        None, "--allocator", "-a", help="Override the scenario's allocator (bvls, nullspace, ...)."
-    ),
-    overrides: list[str] = typer.Option(
-        [], "--set", help="Override a field before validation, e.g. simulation.dt=0.002."
-    ),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
+    scenario: Path = SCENARIO_ARGUMENT,
+    output: Path | None = OUTPUT_OPTION,
+    allocator: str | None = ALLOCATOR_OPTION,
+    overrides: list[str] = SET_OPTION,
+    quiet: bool = QUIET_OPTION,
     debug: bool = DEBUG_OPTION,
 ) -> None:
     """Simulate SCENARIO and write an HDF5 results file; print ME/RMSE per DOF."""

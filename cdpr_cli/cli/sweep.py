@@ -8,23 +8,30 @@ import typer
 
 from cdpr_cli.cli.common import DEBUG_OPTION, EXIT_FAILED_RUN, err, progress_bar, reported_errors
 
+SCENARIO_ARGUMENT = typer.Argument(..., help="Scenario YAML file.")
+PARAM_OPTION = typer.Option(
+    [], "--param", "-p",
+    help="A swept field and its values, e.g. allocator.method=bvls,nullspace (repeatable).",
+)
+SET_OPTION = typer.Option([], "--set", help="Override applied to every point.")
+OUTPUT_OPTION = typer.Option(
+    None, "-o", "--output", help="Folder for the runs and summary (default results/sweep-NAME)."
+)
+JOBS_OPTION = typer.Option(2, "--jobs", "-j", min=1, help="Parallel workers.")
+DASK_OPTION = typer.Option(
+    None, "--dask",
+    help="Run on Dask: 'local' starts a LocalCluster of --jobs workers, else a scheduler "
+         "address such as tcp://127.0.0.1:8786.",
+)
+
 
 def command(
-    scenario: Path = typer.Argument(..., help="Scenario YAML file."),
-    params: list[str] = typer.Option(
-        [], "--param", "-p",
-        help="A swept field and its values, e.g. allocator.method=bvls,nullspace (repeatable).",
-    ),
-    overrides: list[str] = typer.Option([], "--set", help="Override applied to every point."),
-    output: Path | None = typer.Option(
-        None, "-o", "--output", help="Folder for the runs and summary (default results/sweep-NAME)."
-    ),
-    jobs: int = typer.Option(2, "--jobs", "-j", min=1, help="Parallel workers."),
-    dask: str | None = typer.Option(
-        None, "--dask",
-        help="Run on Dask: 'local' starts a LocalCluster of --jobs workers, else a scheduler "
-             "address such as tcp://10.0.0.5:8786.",
-    ),
+    scenario: Path = SCENARIO_ARGUMENT,
+    params: list[str] = PARAM_OPTION,
+    overrides: list[str] = SET_OPTION,
+    output: Path | None = OUTPUT_OPTION,
+    jobs: int = JOBS_OPTION,
+    dask: str | None = DASK_OPTION,
     debug: bool = DEBUG_OPTION,
 ) -> None:
     """Run SCENARIO for every combination of --param values; print the summary table (CSV)."""

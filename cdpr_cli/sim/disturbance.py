@@ -60,7 +60,7 @@ def n_random_terms(table: FloatArray) -> int:
 
 @numba.njit(cache=True)
 def disturbance_into(table: FloatArray, t: float, normals: FloatArray, out: FloatArray) -> None:
-    """Sum of the terms at ``t`` (s) into ``out`` (6,); ``normals`` (R, 6) are this period's draws."""
+    """Sum of the terms at ``t`` (s) into ``out`` (6,); ``normals`` (R, 6): this period's draws."""
     for i in range(6):
         out[i] = 0.0
     for d in range(table.shape[0]):

@@ -80,7 +80,7 @@ def allocator_choice(scenario: Scenario, override: str | None) -> tuple[str, dic
 
 def n_samples(scenario: Scenario) -> int:
     """``N = round(duration / dt) + 1``."""
-    return int(round(scenario.duration / scenario.simulation.dt)) + 1
+    return round(scenario.duration / scenario.simulation.dt) + 1
 
 
 def build_setup(scenario: Scenario, allocator: str | None = None) -> tuple[Setup, str,
