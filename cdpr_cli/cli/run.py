@@ -79,7 +79,8 @@ def command(
             get_allocator(allocator)
         out = output or Path("results") / f"{loaded.model.name}.h5"
 
-        from cdpr_cli.report.summary import run_table
+        from cdpr_cli.io.reader import read_results
+        from cdpr_cli.report.tables import ComparisonTable
         from cdpr_cli.sim.runner import DIVERGED, INTERRUPTED, run_scenario
 
         progress = _LazyProgress(f"{loaded.model.name}", enabled=not quiet)
@@ -95,7 +96,8 @@ def command(
         rate = summary.n_samples / summary.elapsed if summary.elapsed > 0 else float("inf")
         err(f"{summary.status}: {summary.n_samples}/{summary.n_planned} samples with "
             f"{summary.method} in {summary.elapsed:.2f} s ({rate:,.0f} steps/s) -> {summary.path}")
-        print(run_table(summary))
+        # the table shows the numbers as stored in the file, like `cdpr compare`
+        print(ComparisonTable.from_runs([read_results(summary.path)]).render("markdown"))
         if summary.status == DIVERGED:
             err("the run diverged (non-finite state or the platform left the frame box); "
                 "the samples up to there are saved")
