@@ -78,30 +78,47 @@ def _cpu(children: bool = False) -> float:
     return r.ru_utime + r.ru_stime
 
 
-def timed(fn: Callable[[], Any], repeats: int, children: bool = False
-          ) -> tuple[list[float], list[float]]:
-    """Wall and CPU times (s) of ``repeats`` calls."""
-    wall, cpu = [], []
+def _machine_busy() -> float:
+    """CPU time (s) used by everything on the machine so far, from /proc/stat."""
+    try:
+        fields = Path("/proc/stat").read_text().splitlines()[0].split()[1:]
+    except OSError:
+        return float("nan")
+    user, nice, system, _idle, _iowait, irq, softirq, steal = (int(v) for v in fields[:8])
+    return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
+
+
+Measured = tuple[list[float], list[float], list[float]]
+
+
+def timed(fn: Callable[[], Any], repeats: int, children: bool = False) -> Measured:
+    """Wall times, own CPU times and other processes' CPU times (s) of ``repeats`` calls."""
+    wall, cpu, other = [], [], []
     for _ in range(repeats):
         c = _cpu(children)
+        b = _machine_busy()
         t = time.perf_counter()
         fn()
         wall.append(time.perf_counter() - t)
         cpu.append(_cpu(children) - c)
-    return wall, cpu
+        other.append(max(0.0, _machine_busy() - b - cpu[-1]))
+    return wall, cpu, other
 
 
-def stats(measured: tuple[list[float], list[float]], per: int) -> dict[str, float]:
+def stats(measured: Measured, per: int) -> dict[str, float]:
     """Median and min-max of wall times, per-item figures (``per`` items each), CPU time.
 
     ``cpu_per_wall`` near the number of jobs means the threads really ran in
-    parallel; near 1 on a 2-job run means the machine had no second core free.
+    parallel; near 1 on a 2-job run means the machine had no second core free,
+    which ``other_cpu_per_wall`` (cores used by other processes meanwhile) shows.
     """
-    times, cpu = measured
+    times, cpu, other = measured
     med = statistics.median(times)
     return {"median_s": med, "min_s": min(times), "max_s": max(times), "repeats": len(times),
             "cpu_median_s": statistics.median(cpu),
             "cpu_per_wall": statistics.median(c / w for c, w in zip(cpu, times, strict=True)),
+            "other_cpu_per_wall": statistics.median(o / w for o, w in zip(other, times,
+                                                                          strict=True)),
             "items": per, "per_item_us": 1e6 * med / per,
             "per_item_us_min": 1e6 * min(times) / per, "per_item_us_max": 1e6 * max(times) / per,
             "items_per_s": per / med, "items_per_s_min": per / max(times),
@@ -237,10 +254,10 @@ def main() -> None:
         if unit == "poses/s":
             print(f"{name:40s} {s['items_per_s']:>12,.0f}/s {s['items_per_s_min']:>12,.0f} .. "
                   f"{s['items_per_s_max']:,.0f}  ({s['per_item_us']:.2f} us/pose, "
-                  f"CPU/wall {s['cpu_per_wall']:.2f})")
+                  f"CPU/wall {s['cpu_per_wall']:.2f}, others {s['other_cpu_per_wall']:.2f})")
         elif unit == "s":
             print(f"{name:40s} {s['median_s']:>13.2f}s {s['min_s']:>12.2f} .. {s['max_s']:.2f}"
-                  f"  (CPU/wall {s['cpu_per_wall']:.2f})")
+                  f"  (CPU/wall {s['cpu_per_wall']:.2f}, others {s['other_cpu_per_wall']:.2f})")
         else:
             print(f"{name:40s} {s['per_item_us']:>11.1f} us {s['per_item_us_min']:>12.1f} .. "
                   f"{s['per_item_us_max']:.1f}")
