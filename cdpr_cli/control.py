@@ -55,16 +55,18 @@ def smc_into(gains: SmcGains, mass: float, inertia: FloatArray, gravity: FloatAr
 
     ``a`` (6,) is scratch; ``gravity`` (3,) in m/s^2, inertia (3x3) in kg m^2.
     """
+    # namedtuple fields are read once: every attribute access costs a refcount pair
+    C, alpha, sign, delta = gains.C, gains.alpha, gains.switching == SIGN, gains.boundary_layer
     for i in range(6):
         e = pose[i] - ref_pose[i]
         ed = vel[i] - ref_vel[i]
-        s = gains.C[i] * e + ed
+        s = C[i] * e + ed
         s_out[i] = s
-        if gains.switching == SIGN:
+        if sign:
             sw = 1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)
         else:
-            sw = min(1.0, max(-1.0, s / gains.boundary_layer))
-        a[i] = ref_acc[i] - gains.alpha[i] * sw - gains.C[i] * ed
+            sw = min(1.0, max(-1.0, s / delta))
+        a[i] = ref_acc[i] - alpha[i] * sw - C[i] * ed
     coriolis_into(inertia, vel, U_out)  # U = Q(v) v, then add A a - P
     for i in range(3):
         U_out[i] += mass * (a[i] - gravity[i])

@@ -21,27 +21,20 @@ RANK_RTOL = 1e-10
 
 
 class LsqWork(NamedTuple):
-    """Scratch space of :func:`minnorm_lstsq` for problems up to ``n x n``."""
+    """Scratch space of :func:`minnorm_lstsq` for problems up to ``n x n``.
 
-    M: FloatArray  # (n, n) matrix being factorised
-    V: FloatArray  # (n, n) Householder vectors, one per column
-    beta: FloatArray  # (n,)
-    perm: IntArray  # (n,) column permutation
-    M2: FloatArray  # (n, n) second factorisation (rank-deficient / wide case)
-    V2: FloatArray
-    beta2: FloatArray
-    perm2: IntArray
-    rhs: FloatArray  # (n,)
-    w: FloatArray  # (n,)
+    Packed in three arrays because numba increfs every array of a tuple it passes
+    to a function: fewer, bigger arrays are cheaper per call.
+    """
+
+    mat: FloatArray  # (4, n, n): M, V (first factorisation), M2, V2 (second)
+    vec: FloatArray  # (4, n): beta, beta2, rhs, w
+    ivec: IntArray  # (2, n): perm, perm2
 
 
 def make_lsq_work(n: int) -> LsqWork:
     """Scratch space for least-squares problems with at most ``n`` rows and ``n`` columns."""
-    return LsqWork(
-        np.zeros((n, n)), np.zeros((n, n)), np.zeros(n), np.zeros(n, np.int64),
-        np.zeros((n, n)), np.zeros((n, n)), np.zeros(n), np.zeros(n, np.int64),
-        np.zeros(n), np.zeros(n),
-    )
+    return LsqWork(np.zeros((4, n, n)), np.zeros((4, n)), np.zeros((2, n), np.int64))
 
 
 @numba.njit(cache=True)
@@ -143,8 +136,10 @@ def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: Floa
     underdetermined system. ``z[:nc]`` receives the solution (in ``cols`` order).
     """
     nr = A.shape[0]
-    M = wk.M
-    w = wk.w
+    # namedtuple fields are read once: every attribute access costs a refcount pair
+    M, V, M2, V2 = wk.mat[0], wk.mat[1], wk.mat[2], wk.mat[3]
+    beta, beta2, rhs, w = wk.vec[0], wk.vec[1], wk.vec[2], wk.vec[3]
+    perm, perm2 = wk.ivec[0], wk.ivec[1]
     if nc > nr:
         # wide: one QR of A^T P = Q R (pivoting over A's rows) gives the minimum-norm
         # solution when A has full row rank: R^T y = P^T b, z = Q [y; 0]
@@ -152,16 +147,16 @@ def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: Floa
             cj = cols[j]
             for r in range(nr):
                 M[j, r] = A[r, cj]
-        rank = householder_qr(M, nc, nr, wk.V, wk.beta, wk.perm, True)
+        rank = householder_qr(M, nc, nr, V, beta, perm, True)
         if rank == nr:
             for j in range(nr):
-                s = b[wk.perm[j]]
+                s = b[perm[j]]
                 for c in range(j):
                     s -= M[c, j] * w[c]
                 w[j] = s / M[j, j]
             for j in range(nr, nc):
                 w[j] = 0.0
-            apply_q(wk.V, wk.beta, nr, nc, w)
+            apply_q(V, beta, nr, nc, w)
             for j in range(nc):
                 z[j] = w[j]
             return rank
@@ -169,11 +164,10 @@ def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: Floa
         cj = cols[j]
         for r in range(nr):
             M[r, j] = A[r, cj]
-    rhs = wk.rhs
     for r in range(nr):
         rhs[r] = b[r]
-    rank = householder_qr(M, nr, nc, wk.V, wk.beta, wk.perm, True)
-    apply_qt(wk.V, wk.beta, rank, nr, rhs)
+    rank = householder_qr(M, nr, nc, V, beta, perm, True)
+    apply_qt(V, beta, rank, nr, rhs)
     if rank == nc:
         for j in range(nc - 1, -1, -1):
             s = rhs[j]
@@ -185,11 +179,10 @@ def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: Floa
             w[j] = 0.0
     else:
         # R_top (rank x nc) has full row rank: factorise its transpose, R_top^T = Q2 R2
-        M2 = wk.M2
         for j in range(nc):
             for r in range(rank):
                 M2[j, r] = M[r, j]
-        householder_qr(M2, nc, rank, wk.V2, wk.beta2, wk.perm2, False)
+        householder_qr(M2, nc, rank, V2, beta2, perm2, False)
         # R2^T y = c (forward substitution), then w = Q2 [y; 0]
         for j in range(rank):
             s = rhs[j]
@@ -198,8 +191,7 @@ def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: Floa
             w[j] = s / M2[j, j]
         for j in range(rank, nc):
             w[j] = 0.0
-        apply_q(wk.V2, wk.beta2, rank, nc, w)
-    perm = wk.perm
+        apply_q(V2, beta2, rank, nc, w)
     for j in range(nc):
         z[perm[j]] = w[j]
     return rank

@@ -46,46 +46,45 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
+# slots of the packed scratch arrays of BvlsWork
+N_, WT, VN, QW, LW, GRAM, CHOL = range(7)  # matrices (n, n)
+Z, GRAD, RHS, BETAN, LAM, LT, STEP, MU, WTU = range(9)  # vectors (n,)
+ONB, COLS, PERMN, WSET, RANK = range(5)  # integer vectors (n,)
+
+
 class BvlsWork(NamedTuple):
-    """Scratch space for one problem of m cables (reused across problems)."""
+    """Scratch space for problems of m cables (reused across problems), n = max(m, 6).
+
+    Packed in a few arrays because numba increfs every array of a tuple it
+    passes to a function: fewer, bigger arrays are cheaper per call.
+
+    - ``mat[N_]`` null-space basis (first d columns); ``mat[WT]``, ``mat[VN]`` W^T
+      being factorised and its reflectors; ``mat[QW]``, ``mat[LW]`` working-set
+      normals and Gram-Schmidt/Cholesky factors; ``mat[GRAM]`` W^T W;
+      ``mat[CHOL]`` its Cholesky factor on the free set
+    - ``vec[Z]`` least-squares solution on the free set, ``vec[GRAD]`` W^T (W x - U),
+      ``vec[RHS]`` right-hand side, ``vec[BETAN]`` reflector scales, ``vec[LAM]``,
+      ``vec[LT]``, ``vec[STEP]`` null-space coordinates, target and step,
+      ``vec[MU]`` multipliers, ``vec[WTU]`` W^T U
+    - ``ivec[ONB]`` -1 at lower bound, +1 at upper, 0 free; ``ivec[COLS]`` free
+      columns; ``ivec[PERMN]`` pivots; ``ivec[WSET]`` working set; ``ivec[RANK, 0]``
+      rank of W found by :func:`null_space`
+    """
 
     lsq: LsqWork
-    onb: IntArray  # (m,) -1 at lower bound, +1 at upper, 0 free
-    cols: IntArray  # (m,) free-column indices
-    z: FloatArray  # (m,) least-squares solution on the free set
-    g: FloatArray  # (m,) gradient W^T (W x - U)
-    r: FloatArray  # (6,) residual / right-hand side
-    N: FloatArray  # (m, m) null-space basis (first d columns)
-    Wt: FloatArray  # (m, 6) W^T being factorised
-    Vn: FloatArray  # (m, 6) its reflectors
-    betan: FloatArray
-    permn: IntArray
-    lam: FloatArray  # (m,) null-space coordinates
-    lt: FloatArray  # (m,) target coordinates
-    p: FloatArray  # (m,) step
-    Qw: FloatArray  # (m, m) orthonormalised working-set normals (rows)
-    Lw: FloatArray  # (m, m) their Gram-Schmidt coefficients
-    ws: IntArray  # (m,) working set (constraint ids)
-    mu: FloatArray  # (m,) multipliers
-    rank: IntArray  # (1,) rank of W found by null_space
-    G: FloatArray  # (m, m) W^T W
-    c: FloatArray  # (m,) W^T U
-    L: FloatArray  # (m, m) Cholesky factor of G restricted to the free set
+    mat: FloatArray
+    vec: FloatArray
+    ivec: IntArray
 
 
 def make_bvls_work(m: int) -> BvlsWork:
     """Scratch space for problems with ``m`` cables (6 wrench rows)."""
     n = max(m, 6)
-    return BvlsWork(
-        make_lsq_work(n), np.zeros(m, np.int64), np.zeros(m, np.int64), np.zeros(n),
-        np.zeros(m), np.zeros(6), np.zeros((m, m)), np.zeros((m, 6)), np.zeros((m, 6)),
-        np.zeros(6), np.zeros(6, np.int64), np.zeros(m), np.zeros(m), np.zeros(m),
-        np.zeros((m, m)), np.zeros((m, m)), np.zeros(m, np.int64), np.zeros(m),
-        np.zeros(1, np.int64), np.zeros((m, m)), np.zeros(m), np.zeros((m, m)),
-    )
+    return BvlsWork(make_lsq_work(n), np.zeros((7, n, n)), np.zeros((9, n)),
+                    np.zeros((5, n), np.int64))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _cholesky_free(x: FloatArray, wk: BvlsWork, nf: int) -> bool:
     """Normal equations ``G_FF z = c_F - G_FB x_B`` by Cholesky; False if G_FF is singular.
 
@@ -93,7 +92,9 @@ def _cholesky_free(x: FloatArray, wk: BvlsWork, nf: int) -> bool:
     nothing at the condition numbers of wrench matrices, and a full-rank pivot
     test sends the rest to the QR path.
     """
-    G, L, cols, z = wk.G, wk.L, wk.cols, wk.z
+    # namedtuple fields are read once: every attribute access costs a refcount pair
+    G, L, z, c = wk.mat[GRAM], wk.mat[CHOL], wk.vec[Z], wk.vec[WTU]
+    cols, onb = wk.ivec[COLS], wk.ivec[ONB]
     m = x.shape[0]
     gmax = 0.0
     for a in range(nf):
@@ -111,9 +112,9 @@ def _cholesky_free(x: FloatArray, wk: BvlsWork, nf: int) -> bool:
             else:
                 L[a, b] = s / L[b, b]
         # right-hand side c_F - G_FB x_B
-        s = wk.c[ja]
+        s = c[ja]
         for j in range(m):
-            if wk.onb[j] != 0:
+            if onb[j] != 0:
                 s -= G[ja, j] * x[j]
         z[a] = s
     for a in range(nf):
@@ -129,24 +130,25 @@ def _cholesky_free(x: FloatArray, wk: BvlsWork, nf: int) -> bool:
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _solve_free(W: FloatArray, U: FloatArray, x: FloatArray, wk: BvlsWork) -> int:
-    """Least squares on the free columns with the bound ones fixed; ``wk.z`` in free order."""
+    """Least squares on the free columns, the bound ones fixed; solution in ``wk.vec[Z]``."""
     p, m = W.shape
+    onb, cols, rhs = wk.ivec[ONB], wk.ivec[COLS], wk.vec[RHS]
     nf = 0
     for j in range(m):
-        if wk.onb[j] == 0:
-            wk.cols[nf] = j
+        if onb[j] == 0:
+            cols[nf] = j
             nf += 1
     if nf == 0 or (nf <= p and _cholesky_free(x, wk, nf)):
         return nf
     for r in range(p):
-        wk.r[r] = U[r]
+        rhs[r] = U[r]
     for j in range(m):
-        if wk.onb[j] != 0:
+        if onb[j] != 0:
             for r in range(p):
-                wk.r[r] -= W[r, j] * x[j]
-    minnorm_lstsq(W, wk.cols, nf, wk.r, wk.z, wk.lsq)
+                rhs[r] -= W[r, j] * x[j]
+    minnorm_lstsq(W, cols, nf, rhs, wk.vec[Z], wk.lsq)
     return nf
 
 
@@ -178,27 +180,29 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
     least-squares point, ``W+ U``, then costs two triangular solves).
     """
     p, m = W.shape
-    onb = wk.onb
+    # namedtuple fields are read once: every attribute access costs a refcount pair
+    onb, cols = wk.ivec[ONB], wk.ivec[COLS]
+    z, g, G, c = wk.vec[Z], wk.vec[GRAD], wk.mat[GRAM], wk.vec[WTU]
     for ca in range(m):  # Gram matrix and W^T U for the normal-equation solves
         s = 0.0
         for r in range(p):
             s += W[r, ca] * U[r]
-        wk.c[ca] = s
+        c[ca] = s
         for cb in range(ca + 1):
             s = 0.0
             for r in range(p):
                 s += W[r, ca] * W[r, cb]
-            wk.G[ca, cb] = s
-            wk.G[cb, ca] = s
+            G[ca, cb] = s
+            G[cb, ca] = s
     # start: clipped minimum-norm least-squares point, then shrink the free set
     # until the least-squares point on it is within bounds (SciPy's initialisation)
     for j in range(m):
         onb[j] = 0
-        wk.cols[j] = j
+        cols[j] = j
     first = True
     while True:
-        if first and have_qr and wk.rank[0] == p:
-            _minnorm_from_qr(wk, p, m, p, U, wk.z)
+        if first and have_qr and wk.ivec[RANK, 0] == p:
+            _minnorm_from_qr(wk, p, m, p, U, z)
             nf = m
         else:
             nf = _solve_free(W, U, x, wk)
@@ -207,8 +211,8 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
             break
         violated = False
         for k in range(nf):
-            j = wk.cols[k]
-            zj = wk.z[k]
+            j = cols[k]
+            zj = z[k]
             if zj <= lo[j]:
                 x[j] = lo[j]
                 onb[j] = -1
@@ -222,13 +226,13 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
         if not violated:
             break
     status = STATUS_OK
-    cost = _gradient(W, U, x, wk.g)
+    cost = _gradient(W, U, x, g)
     for _ in range(max_iter):
         # KKT: at lower bound g >= 0, at upper g <= 0, free g = 0
         best = -1
         bestv = tol
         for j in range(m):
-            v = onb[j] * wk.g[j]  # > 0: the cost decreases into the box
+            v = onb[j] * g[j]  # > 0: the cost decreases into the box
             if v > bestv:
                 bestv = v
                 best = j
@@ -242,8 +246,8 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
             hit = -1
             hit_side = 0
             for k in range(nf):
-                j = wk.cols[k]
-                zj = wk.z[k]
+                j = cols[k]
+                zj = z[k]
                 if zj < lo[j]:
                     a = (lo[j] - x[j]) / (zj - x[j]) if zj != x[j] else 0.0
                     if a < alpha:
@@ -254,15 +258,15 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
                         alpha, hit, hit_side = a, j, 1
             if hit < 0:
                 for k in range(nf):
-                    x[wk.cols[k]] = wk.z[k]
+                    x[cols[k]] = z[k]
                 break
             alpha = max(0.0, min(alpha, 1.0))
             for k in range(nf):
-                j = wk.cols[k]
-                x[j] += alpha * (wk.z[k] - x[j])
+                j = cols[k]
+                x[j] += alpha * (z[k] - x[j])
             onb[hit] = hit_side
             x[hit] = lo[hit] if hit_side < 0 else hi[hit]
-        new_cost = _gradient(W, U, x, wk.g)
+        new_cost = _gradient(W, U, x, g)
         # no progress: the gradient that freed the variable was rounding noise
         # of a degenerate optimum (SciPy's second termination test)
         if cost - new_cost <= 1e-15 * cost:
@@ -276,42 +280,42 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
     return status
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def null_space(W: FloatArray, wk: BvlsWork) -> int:
-    """Orthonormal null-space basis of W into ``wk.N[:, :d]``; return ``d = m - rank W``."""
+    """Orthonormal null-space basis of W into ``wk.mat[N_][:, :d]``; return ``m - rank W``."""
     p, m = W.shape
-    Wt = wk.Wt
+    Wt, Vn, betan, N = wk.mat[WT], wk.mat[VN], wk.vec[BETAN], wk.mat[N_]
     for j in range(m):
         for r in range(p):
             Wt[j, r] = W[r, j]
-    rank = householder_qr(Wt, m, p, wk.Vn, wk.betan, wk.permn, True)
-    wk.rank[0] = rank
+    rank = householder_qr(Wt, m, p, Vn, betan, wk.ivec[PERMN], True)
+    wk.ivec[RANK, 0] = rank
     d = m - rank
-    col = wk.p
+    col = wk.vec[STEP]
     for k in range(d):
         for j in range(m):
             col[j] = 0.0
         col[rank + k] = 1.0
-        apply_q(wk.Vn, wk.betan, rank, m, col)
+        apply_q(Vn, betan, rank, m, col)
         for j in range(m):
-            wk.N[j, k] = col[j]
+            N[j, k] = col[j]
     return d
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _minnorm_from_qr(wk: BvlsWork, p: int, m: int, rank: int, b: FloatArray,
                      out: FloatArray) -> None:
     """``out = W+ b`` from the factorisation left by :func:`null_space` (needs rank == p)."""
     # W^T P = Q R  =>  W = P R^T Q^T: solve R^T y = P^T b, then out = Q [y; 0]
-    Wt = wk.Wt
+    Wt, permn = wk.mat[WT], wk.ivec[PERMN]
     for j in range(rank):
-        s = b[wk.permn[j]]
+        s = b[permn[j]]
         for c in range(j):
             s -= Wt[c, j] * out[c]
         out[j] = s / Wt[j, j]
     for j in range(rank, m):
         out[j] = 0.0
-    apply_q(wk.Vn, wk.betan, rank, m, out)
+    apply_q(wk.mat[VN], wk.vec[BETAN], rank, m, out)
 
 
 @numba.njit(cache=True)
@@ -335,12 +339,13 @@ def dual_projection(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray
     if rank < p:
         return 2
     # tau_t = ref + W+ (U - W ref)
+    rhs = wk.vec[RHS]
     for r in range(p):
         s = U[r]
         for j in range(m):
             s -= W[r, j] * ref[j]
-        wk.r[r] = s
-    _minnorm_from_qr(wk, p, m, rank, wk.r, out)
+        rhs[r] = s
+    _minnorm_from_qr(wk, p, m, rank, rhs, out)
     inside = True
     for j in range(m):
         out[j] += ref[j]
@@ -348,8 +353,9 @@ def dual_projection(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray
             inside = False
     if inside or d == 0:
         return 0 if inside else 1
-    N, y, z, act, u, G = wk.N, wk.lam, wk.p, wk.ws, wk.mu, wk.Lw
-    rvec, nrm = wk.lt, wk.Qw  # nrm[i] = normal of active constraint i
+    N, G, y, z, u = wk.mat[N_], wk.mat[LW], wk.vec[LAM], wk.vec[STEP], wk.vec[MU]
+    act = wk.ivec[WSET]
+    rvec, nrm = wk.vec[LT], wk.mat[QW]  # nrm[i] = normal of active constraint i
     scale = 0.0
     for j in range(m):
         scale = max(scale, abs(lo[j]), abs(hi[j]), abs(out[j]))
@@ -455,7 +461,7 @@ def project_nearest(W: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArr
 
     Primal active-set method on ``min 0.5 ||lam - lt||^2``, ``lt = N^T (ref - x)``,
     subject to ``lo <= x + N lam <= hi`` (constraint id j: upper bound of cable j,
-    id m + j: lower bound). ``d >= 0`` says ``wk.N[:, :d]`` already holds the null
+    id m + j: lower bound). ``d >= 0`` says ``wk.mat[N_][:, :d]`` already holds the null
     space of this W. Returns a status.
     """
     m = x.shape[0]
@@ -463,8 +469,8 @@ def project_nearest(W: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArr
         d = null_space(W, wk)
     if d == 0:
         return STATUS_OK
-    N, lam, lt, p = wk.N, wk.lam, wk.lt, wk.p
-    Qw, Lw, ws, mu = wk.Qw, wk.Lw, wk.ws, wk.mu
+    N, lam, lt, p = wk.mat[N_], wk.vec[LAM], wk.vec[LT], wk.vec[STEP]
+    Qw, Lw, ws, mu = wk.mat[QW], wk.mat[LW], wk.ivec[WSET], wk.vec[MU]
     for k in range(d):
         lam[k] = 0.0
         s = 0.0
@@ -580,7 +586,7 @@ def bvls_nearest(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
         residual_norm(W, U, out) <= RESIDUAL_RTOL * (1.0 + unorm)
     ):
         return STATUS_OK  # U is reachable: its minimisers are exactly {W tau = U} in bounds
-    d = W.shape[1] - wk.rank[0]  # dual_projection left the null space of W in wk.N
+    d = W.shape[1] - wk.ivec[RANK, 0]  # dual_projection left null(W) in wk.mat[N_]
     status = bvls_phase1(W, U, lo, hi, out, wk, max_iter, 1e-13 * (1.0 + unorm), True)
     status |= project_nearest(W, lo, hi, ref, out, wk, max_iter, d)
     if residual_norm(W, U, out) > RESIDUAL_RTOL * (1.0 + unorm):

@@ -6,7 +6,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.allocation.bvls import BvlsWork, bvls_nearest
+from cdpr_cli.allocation.bvls import COLS, RHS, BvlsWork, bvls_nearest
 from cdpr_cli.allocation.closed_form import nullspace_into
 
 FloatArray = NDArray[np.float64]
@@ -25,4 +25,4 @@ def allocate_compiled(code: int, W: FloatArray, U: FloatArray, lo: FloatArray, h
     """
     if code == CODE_BVLS:
         return bvls_nearest(W, U, lo, hi, ref, out, wk, max_iter)
-    return nullspace_into(W, U, lo, hi, ref, out, wk.cols, wk.r, wk.lsq)
+    return nullspace_into(W, U, lo, hi, ref, out, wk.ivec[COLS], wk.vec[RHS], wk.lsq)

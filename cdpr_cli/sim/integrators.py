@@ -60,24 +60,26 @@ def make_rk4_work(m: int) -> Rk4Work:
 
 @numba.njit(cache=True)
 def _stage(plant: Plant, x: FloatArray, v: FloatArray, tau: FloatArray, H: FloatArray,
-           wk: Rk4Work, i: int) -> None:
-    wrench_matrix_into(x, plant.base, plant.platform, wk.W, wk.R)
-    acceleration_into(plant.mass, plant.inertia, plant.inertia_inv, plant.gravity, wk.W, tau, H,
-                      v, wk.f, wk.kv[i])
+           W: FloatArray, R: FloatArray, f: FloatArray, kx: FloatArray, kv: FloatArray) -> None:
+    wrench_matrix_into(x, plant.base, plant.platform, W, R)
+    acceleration_into(plant.mass, plant.inertia, plant.inertia_inv, plant.gravity, W, tau, H,
+                      v, f, kv)
     for a in range(6):
-        wk.kx[i, a] = v[a]
+        kx[a] = v[a]
 
 
 @numba.njit(cache=True)
 def rk4_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray, H: FloatArray,
              h: float, wk: Rk4Work) -> None:
     """Advance pose ``X`` (m, rad) and velocity ``V`` in place by ``h`` seconds."""
-    _stage(plant, X, V, tau, H, wk, 0)
+    # namedtuple fields are read once: every attribute access costs a refcount pair
+    W, R, f, kx, kv, xs, vs = wk.W, wk.R, wk.f, wk.kx, wk.kv, wk.xs, wk.vs
+    _stage(plant, X, V, tau, H, W, R, f, kx[0], kv[0])
     for stage, c in ((1, 0.5), (2, 0.5), (3, 1.0)):
         for a in range(6):
-            wk.xs[a] = X[a] + c * h * wk.kx[stage - 1, a]
-            wk.vs[a] = V[a] + c * h * wk.kv[stage - 1, a]
-        _stage(plant, wk.xs, wk.vs, tau, H, wk, stage)
+            xs[a] = X[a] + c * h * kx[stage - 1, a]
+            vs[a] = V[a] + c * h * kv[stage - 1, a]
+        _stage(plant, xs, vs, tau, H, W, R, f, kx[stage], kv[stage])
     for a in range(6):
-        X[a] += h / 6.0 * (wk.kx[0, a] + 2.0 * wk.kx[1, a] + 2.0 * wk.kx[2, a] + wk.kx[3, a])
-        V[a] += h / 6.0 * (wk.kv[0, a] + 2.0 * wk.kv[1, a] + 2.0 * wk.kv[2, a] + wk.kv[3, a])
+        X[a] += h / 6.0 * (kx[0, a] + 2.0 * kx[1, a] + 2.0 * kx[2, a] + kx[3, a])
+        V[a] += h / 6.0 * (kv[0, a] + 2.0 * kv[1, a] + 2.0 * kv[2, a] + kv[3, a])

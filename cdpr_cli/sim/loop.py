@@ -102,18 +102,23 @@ def control_step(setup: Setup, i: int, t: float, X: FloatArray, V: FloatArray, n
                  out: Chunk, scr: Scratch) -> None:
     """Record the state, measure, evaluate reference and SMC; leaves W(X_meas) in ``scr.W``."""
     out.time[i] = t
+    # namedtuple fields are read once: every attribute access costs a refcount pair
+    pose, vel, mpose, mvel = out.pose[i], out.velocity[i], out.measured_pose[i], \
+        out.measured_velocity[i]
+    pose_std, vel_std, npose, nvel = setup.pose_std, setup.velocity_std, noise.pose[i], \
+        noise.velocity[i]
     for a in range(6):
-        out.pose[i, a] = X[a]
-        out.velocity[i, a] = V[a]
-        out.measured_pose[i, a] = X[a] + setup.pose_std[a] * noise.pose[i, a]
-        out.measured_velocity[i, a] = V[a] + setup.velocity_std[a] * noise.velocity[i, a]
-    evaluate_into(setup.trajectory, t, out.reference_pose[i], out.reference_velocity[i],
-                  out.reference_acceleration[i])
+        pose[a] = X[a]
+        vel[a] = V[a]
+        mpose[a] = X[a] + pose_std[a] * npose[a]
+        mvel[a] = V[a] + vel_std[a] * nvel[a]
+    rpose, rvel, racc = out.reference_pose[i], out.reference_velocity[i], \
+        out.reference_acceleration[i]
+    evaluate_into(setup.trajectory, t, rpose, rvel, racc)
     p = setup.plant
-    smc_into(setup.gains, p.mass, p.inertia, p.gravity, out.measured_pose[i],
-             out.measured_velocity[i], out.reference_pose[i], out.reference_velocity[i],
-             out.reference_acceleration[i], out.sliding_surface[i], out.wrench[i], scr.a)
-    wrench_matrix_into(out.measured_pose[i], p.base, p.platform, scr.W, scr.R)
+    smc_into(setup.gains, p.mass, p.inertia, p.gravity, mpose, mvel, rpose, rvel, racc,
+             out.sliding_surface[i], out.wrench[i], scr.a)
+    wrench_matrix_into(mpose, p.base, p.platform, scr.W, scr.R)
     disturbance_into(setup.disturbances, t, noise.disturbance[i], out.disturbance[i])
 
 
@@ -124,22 +129,22 @@ def apply_step(setup: Setup, i: int, X: FloatArray, V: FloatArray, out: Chunk,
 
     Returns False when the new state is non-finite or the centre left the box.
     """
-    m = setup.tension_max.shape[0]
-    for j in range(m):
-        # a cable cannot push, a winch saturates
-        out.tension_applied[i, j] = min(max(out.tension_requested[i, j], 0.0),
-                                        setup.tension_max[j])
-    out.residual[i] = residual_norm(scr.W, out.wrench[i], out.tension_applied[i])
+    tmax, req, applied = setup.tension_max, out.tension_requested[i], out.tension_applied[i]
+    for j in range(tmax.shape[0]):
+        applied[j] = min(max(req[j], 0.0), tmax[j])  # a cable cannot push, a winch saturates
+    out.residual[i] = residual_norm(scr.W, out.wrench[i], applied)
     if not integrate:
         return True
     h = setup.dt / setup.substeps
+    plant, H, rk4 = setup.plant, out.disturbance[i], scr.rk4
     for _ in range(setup.substeps):
-        rk4_step(setup.plant, X, V, out.tension_applied[i], out.disturbance[i], h, scr.rk4)
+        rk4_step(plant, X, V, applied, H, h, rk4)
     for a in range(6):
         if not (np.isfinite(X[a]) and np.isfinite(V[a])):
             return False
+    box_min, box_max = setup.box_min, setup.box_max
     for a in range(3):
-        if X[a] < setup.box_min[a] or X[a] > setup.box_max[a]:
+        if X[a] < box_min[a] or X[a] > box_max[a]:
             return False
     return True
 
