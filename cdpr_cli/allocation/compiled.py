@@ -16,7 +16,7 @@ CODE_NULLSPACE = 1
 CODE_PINV = 2  # nullspace with reference 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def allocate_compiled(code: int, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                       ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int) -> int:
     """Solve one allocation problem with the allocator ``code``; tensions (N) into ``out``.

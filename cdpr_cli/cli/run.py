@@ -21,20 +21,24 @@ from cdpr_cli.cli.common import (
 EXIT_INTERRUPTED = 130
 
 
-def _sigterm(signum: int, frame: FrameType | None) -> None:
-    raise KeyboardInterrupt  # a terminated run saves what it computed, like Ctrl-C
-
-
 class _LazyProgress:
-    """A progress bar that appears only once the run has taken more than a second."""
+    """Progress callback of a run: a bar that appears once the run has taken more than a
+    second, and the place where a SIGTERM ends the run (between chunks, so that nothing
+    computed is lost and no compilation is cut short)."""
 
     def __init__(self, label: str, enabled: bool) -> None:
         self.label, self.enabled = label, enabled
         self.start = time.perf_counter()
         self.bar: Any = None
         self.task: Any = None
+        self.terminated = False
+
+    def on_sigterm(self, signum: int, frame: FrameType | None) -> None:
+        self.terminated = True
 
     def __call__(self, done: int, total: int) -> None:
+        if self.terminated:
+            raise KeyboardInterrupt  # saved as interrupted, like Ctrl-C
         if not self.enabled:
             return
         if self.bar is None and time.perf_counter() - self.start > 1.0:
@@ -84,7 +88,7 @@ def command(
         from cdpr_cli.sim.runner import DIVERGED, INTERRUPTED, run_scenario
 
         progress = _LazyProgress(f"{loaded.model.name}", enabled=not quiet)
-        previous = signal.signal(signal.SIGTERM, _sigterm)
+        previous = signal.signal(signal.SIGTERM, progress.on_sigterm)
         try:
             summary = run_scenario(loaded, out, allocator=allocator, progress=progress)
         finally:
@@ -97,7 +101,7 @@ def command(
         err(f"{summary.status}: {summary.n_samples}/{summary.n_planned} samples with "
             f"{summary.method} in {summary.elapsed:.2f} s ({rate:,.0f} steps/s) -> {summary.path}")
         # the table shows the numbers as stored in the file, like `cdpr compare`
-        print(ComparisonTable.from_runs([read_results(summary.path)]).render("markdown"))
+        print(ComparisonTable.from_runs([read_results(out)]).render("markdown"))
         if summary.status == DIVERGED:
             err("the run diverged (non-finite state or the platform left the frame box); "
                 "the samples up to there are saved")

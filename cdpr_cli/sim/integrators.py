@@ -58,7 +58,7 @@ def make_rk4_work(m: int) -> Rk4Work:
                    np.zeros((4, 6)), np.zeros(6), np.zeros(6))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _stage(plant: Plant, x: FloatArray, v: FloatArray, tau: FloatArray, H: FloatArray,
            W: FloatArray, R: FloatArray, f: FloatArray, kx: FloatArray, kv: FloatArray) -> None:
     wrench_matrix_into(x, plant.base, plant.platform, W, R)
@@ -68,7 +68,7 @@ def _stage(plant: Plant, x: FloatArray, v: FloatArray, tau: FloatArray, H: Float
         kx[a] = v[a]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def rk4_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray, H: FloatArray,
              h: float, wk: Rk4Work) -> None:
     """Advance pose ``X`` (m, rad) and velocity ``V`` in place by ``h`` seconds."""

@@ -97,7 +97,7 @@ class Scratch(NamedTuple):
     alloc: BvlsWork
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def control_step(setup: Setup, i: int, t: float, X: FloatArray, V: FloatArray, noise: Noise,
                  out: Chunk, scr: Scratch) -> None:
     """Record the state, measure, evaluate reference and SMC; leaves W(X_meas) in ``scr.W``."""
@@ -122,7 +122,7 @@ def control_step(setup: Setup, i: int, t: float, X: FloatArray, V: FloatArray, n
     disturbance_into(setup.disturbances, t, noise.disturbance[i], out.disturbance[i])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def apply_step(setup: Setup, i: int, X: FloatArray, V: FloatArray, out: Chunk,
                scr: Scratch, integrate: bool) -> bool:
     """Clip the request, record the residual, integrate one control period.
