@@ -395,3 +395,18 @@ def test_to_pandas_without_pandas(run_file: Path, monkeypatch: pytest.MonkeyPatc
     monkeypatch.setitem(sys.modules, "pandas", None)
     with pytest.raises(CdprError, match="pandas is not installed"):
         read_results(run_file).to_pandas()
+
+
+def test_summary_read_skips_the_series_but_keeps_the_table_numbers(tmp_path) -> None:
+    """``series=False`` (what ``cdpr run`` uses for its table) gives the same metrics."""
+    from cdpr_cli.scenario.loader import load_scenario
+    from cdpr_cli.sim.runner import run_scenario
+
+    out = tmp_path / "s.h5"
+    run_scenario(load_scenario(Path(__file__).parents[1] / "scenarios" / "case1.yaml",
+                               ["simulation.duration=0.2"]), out)
+    full, brief = read_results(out), read_results(out, series=False)
+    assert brief.series == {} and full.series
+    assert brief.n_samples == full.n_samples == 201
+    np.testing.assert_array_equal(brief.metrics["rmse"], full.metrics["rmse"])
+    assert brief.metrics["max_tension_step"] == full.metrics["max_tension_step"]

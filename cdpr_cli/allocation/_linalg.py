@@ -126,6 +126,38 @@ def apply_q(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> 
 
 
 @numba.njit(cache=True)
+def minnorm_from_wide_qr(R: FloatArray, V: FloatArray, beta: FloatArray, perm: IntArray,
+                         nr: int, nc: int, b: FloatArray, w: FloatArray) -> None:
+    """Minimum-norm solution ``w`` (nc,) of ``A w = b`` from ``A^T P = Q R`` of full rank nr.
+
+    ``A = P R^T Q^T``, so ``R^T y = P^T b`` (forward substitution) and ``w = Q [y; 0]``.
+    """
+    for j in range(nr):
+        s = b[perm[j]]
+        for c in range(j):
+            s -= R[c, j] * w[c]
+        w[j] = s / R[j, j]
+    for j in range(nr, nc):
+        w[j] = 0.0
+    apply_q(V, beta, nr, nc, w)
+
+
+@numba.njit(cache=True)
+def cholesky_solve(L: FloatArray, n: int, z: FloatArray) -> None:
+    """``z <- (L L^T)^-1 z`` for the lower-triangular ``L[:n, :n]``."""
+    for a in range(n):
+        s = z[a]
+        for k in range(a):
+            s -= L[a, k] * z[k]
+        z[a] = s / L[a, a]
+    for a in range(n - 1, -1, -1):
+        s = z[a]
+        for k in range(a + 1, n):
+            s -= L[k, a] * z[k]
+        z[a] = s / L[a, a]
+
+
+@numba.njit(cache=True)
 def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: FloatArray,
                   wk: LsqWork) -> int:
     """Minimum-norm least-squares solution of ``A[:, cols[:nc]] z = b``; return the rank.
@@ -149,14 +181,7 @@ def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: Floa
                 M[j, r] = A[r, cj]
         rank = householder_qr(M, nc, nr, V, beta, perm, True)
         if rank == nr:
-            for j in range(nr):
-                s = b[perm[j]]
-                for c in range(j):
-                    s -= M[c, j] * w[c]
-                w[j] = s / M[j, j]
-            for j in range(nr, nc):
-                w[j] = 0.0
-            apply_q(V, beta, nr, nc, w)
+            minnorm_from_wide_qr(M, V, beta, perm, nr, nc, b, w)
             for j in range(nc):
                 z[j] = w[j]
             return rank

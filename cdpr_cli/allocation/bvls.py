@@ -30,8 +30,10 @@ from numpy.typing import NDArray
 from cdpr_cli.allocation._linalg import (
     LsqWork,
     apply_q,
+    cholesky_solve,
     householder_qr,
     make_lsq_work,
+    minnorm_from_wide_qr,
     minnorm_lstsq,
 )
 from cdpr_cli.allocation.status import (
@@ -117,16 +119,7 @@ def _cholesky_free(x: FloatArray, wk: BvlsWork, nf: int) -> bool:
             if onb[j] != 0:
                 s -= G[ja, j] * x[j]
         z[a] = s
-    for a in range(nf):
-        s = z[a]
-        for k in range(a):
-            s -= L[a, k] * z[k]
-        z[a] = s / L[a, a]
-    for a in range(nf - 1, -1, -1):
-        s = z[a]
-        for k in range(a + 1, nf):
-            s -= L[k, a] * z[k]
-        z[a] = s / L[a, a]
+    cholesky_solve(L, nf, z)
     return True
 
 
@@ -306,16 +299,8 @@ def null_space(W: FloatArray, wk: BvlsWork) -> int:
 def _minnorm_from_qr(wk: BvlsWork, p: int, m: int, rank: int, b: FloatArray,
                      out: FloatArray) -> None:
     """``out = W+ b`` from the factorisation left by :func:`null_space` (needs rank == p)."""
-    # W^T P = Q R  =>  W = P R^T Q^T: solve R^T y = P^T b, then out = Q [y; 0]
-    Wt, permn = wk.mat[WT], wk.ivec[PERMN]
-    for j in range(rank):
-        s = b[permn[j]]
-        for c in range(j):
-            s -= Wt[c, j] * out[c]
-        out[j] = s / Wt[j, j]
-    for j in range(rank, m):
-        out[j] = 0.0
-    apply_q(wk.mat[VN], wk.vec[BETAN], rank, m, out)
+    minnorm_from_wide_qr(wk.mat[WT], wk.mat[VN], wk.vec[BETAN], wk.ivec[PERMN], rank, m, b,
+                         out)
 
 
 @numba.njit(cache=True)
@@ -404,16 +389,7 @@ def dual_projection(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray
                     for k in range(i2):
                         s -= G[i, k] * G[i2, k]
                     G[i, i2] = np.sqrt(s) if i == i2 else s / G[i2, i2]
-            for i in range(na):
-                s = rvec[i]
-                for k in range(i):
-                    s -= G[i, k] * rvec[k]
-                rvec[i] = s / G[i, i]
-            for i in range(na - 1, -1, -1):
-                s = rvec[i]
-                for k in range(i + 1, na):
-                    s -= G[k, i] * rvec[k]
-                rvec[i] = s / G[i, i]
+            cholesky_solve(G, na, rvec)
             zz = 0.0
             for k in range(d):
                 s = sp * N[jp, k]

@@ -101,7 +101,7 @@ def command(
         err(f"{summary.status}: {summary.n_samples}/{summary.n_planned} samples with "
             f"{summary.method} in {summary.elapsed:.2f} s ({rate:,.0f} steps/s) -> {summary.path}")
         # the table shows the numbers as stored in the file, like `cdpr compare`
-        print(ComparisonTable.from_runs([read_results(out)]).render("markdown"))
+        print(ComparisonTable.from_runs([read_results(out, series=False)]).render("markdown"))
         if summary.status == DIVERGED:
             err("the run diverged (non-finite state or the platform left the frame box); "
                 "the samples up to there are saved")

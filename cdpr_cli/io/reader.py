@@ -267,18 +267,22 @@ def _py(value: Any) -> Any:
     return value
 
 
-def read_results(path: str | Path) -> RunResults:
+def read_results(path: str | Path, *, series: bool = True) -> RunResults:
     """Load a ``cdpr-results`` HDF5 file.
 
     Parameters
     ----------
     path : str or Path
         The file, as written by ``cdpr run``.
+    series : bool
+        Load the per-sample series; ``False`` reads attributes, time, robot and
+        metrics only (``RunResults.series`` is then empty), for tables of long runs
+        whose series would not fit in memory. Shapes are checked either way.
 
     Returns
     -------
     RunResults
-        Everything in the file, in memory (the file is closed on return).
+        What was asked for, in memory (the file is closed on return).
 
     Raises
     ------
@@ -308,14 +312,14 @@ def read_results(path: str | Path) -> RunResults:
         raise ResultsFileError(shown, reason) from None
     try:
         with handle as f:
-            return _read(f, p, shown)
+            return _read(f, p, shown, series)
     except ResultsFileError:
         raise
     except (OSError, KeyError, ValueError, TypeError) as exc:
         raise ResultsFileError(shown, f"damaged results file: {exc}") from None
 
 
-def _read(f: Any, p: Path, shown: str) -> RunResults:
+def _read(f: Any, p: Path, shown: str, load_series: bool) -> RunResults:
     import h5py
 
     attrs = {k: _py(v) for k, v in f.attrs.items()}
@@ -389,27 +393,30 @@ def _read(f: Any, p: Path, shown: str) -> RunResults:
     series: dict[str, NDArray[Any]] = {}
     n_cables: int | None = None
     for name in (*SERIES_6, *SERIES_M, *SERIES_1):
-        arr = load(name)
+        shape = tuple(dataset(name).shape)  # checked before anything is loaded
         if name in SERIES_6:
             expected: tuple[int, ...] = (n, 6)
         elif name in SERIES_M:
-            if arr.ndim != 2:
+            if len(shape) != 2:
                 raise ResultsFileError(
-                    shown, f"dataset {name!r} has shape {arr.shape}, expected (N, m)"
+                    shown, f"dataset {name!r} has shape {shape}, expected (N, m)"
                 )
-            n_cables = arr.shape[1] if n_cables is None else n_cables
+            n_cables = shape[1] if n_cables is None else n_cables
             expected = (n, n_cables)
         else:
             expected = (n,)
-        if arr.shape != expected:
-            if arr.ndim >= 1 and arr.shape[0] != n and arr.shape[1:] == expected[1:]:
+        if shape != expected:
+            if len(shape) >= 1 and shape[0] != n and shape[1:] == expected[1:]:
                 reason = (
-                    f"partial results file: dataset {name!r} holds {arr.shape[0]} samples, "
+                    f"partial results file: dataset {name!r} holds {shape[0]} samples, "
                     f"'time' holds {n}"
                 )
             else:
-                reason = f"dataset {name!r} has shape {arr.shape}, expected {expected}"
+                reason = f"dataset {name!r} has shape {shape}, expected {expected}"
             raise ResultsFileError(shown, reason)
+        if not load_series:
+            continue
+        arr = load(name)
         if name == "allocation/feasible":
             series[name] = arr.astype(bool)
         else:
@@ -433,7 +440,7 @@ def _read(f: Any, p: Path, shown: str) -> RunResults:
                 )
             metrics[name.split("/", 1)[1]] = arr
     else:
-        e = series["state/pose"] - series["reference/pose"]
+        e = load("state/pose").astype(np.float64) - load("reference/pose")
         metrics["rmse"] = np.sqrt(np.mean(e * e, axis=0))
         metrics["me"] = np.max(np.abs(e), axis=0)
         attrs["metrics_source"] = "samples"

@@ -36,6 +36,8 @@ import qpsolvers
 from numpy.typing import NDArray
 from scipy.optimize import lsq_linear
 
+from cdpr_cli.allocation.batch import reference_tension
+
 if TYPE_CHECKING:
     from cdpr_cli.scenario.models import Scenario
 
@@ -251,17 +253,6 @@ def allocate(method: str, W: FloatArray, U: FloatArray, lo: FloatArray, hi: Floa
     raise ValueError(f"unknown allocator {method!r}")
 
 
-def _reference_tension(method: str, options: dict[str, Any], m: int, lo: FloatArray,
-                       hi: FloatArray) -> FloatArray:
-    """Reference tension (m,), N: the option, else mid-range for nullspace, else 0."""
-    value = options.get("reference")
-    if method == "pinv":
-        return np.zeros(m)
-    if value is None:
-        return 0.5 * (lo + hi) if method == "nullspace" else np.zeros(m)
-    return np.broadcast_to(np.asarray(value, dtype=float), (m,)).copy()
-
-
 # --- the loop --------------------------------------------------------------------------------
 
 
@@ -309,7 +300,7 @@ def simulate_reference(scenario: Scenario, allocator: str | None = None) -> dict
 
     method = allocator or scenario.allocator.method
     options = dict(scenario.allocator.options) if method == scenario.allocator.method else {}
-    ref = _reference_tension(method, options, m, lo, hi)
+    ref = reference_tension(method, options, lo, hi)  # option resolution, not numerics
     solver = str(options.get("solver", "daqp"))
 
     ctrl = scenario.controller
