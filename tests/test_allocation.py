@@ -190,3 +190,11 @@ def test_batch_shapes_and_per_cable_bounds(robot: dict) -> None:
     assert np.all(res.solve_time > 0)
     with pytest.raises(ValueError, match="expected W"):
         allocate_batch("bvls", W[:, :5], U, 0, 1)
+
+
+def test_registry_codes_are_the_kernel_codes() -> None:
+    from cdpr_cli.allocation.compiled import CODE_BVLS, CODE_NULLSPACE, CODE_PINV
+
+    assert [get_allocator(n).code for n in ("bvls", "nullspace", "pinv")] == [
+        CODE_BVLS, CODE_NULLSPACE, CODE_PINV]
+    assert [get_allocator(n).compiled for n in allocator_names()] == [True, True, True, False]

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cdpr_cli._clock import monotonic_ns
 from cdpr_cli.allocation.bvls import BvlsWork, make_bvls_work
-from cdpr_cli.allocation.compiled import CODE_PINV, allocate_compiled
+from cdpr_cli.allocation.compiled import allocate_compiled
 from cdpr_cli.allocation.registry import get_allocator
 from cdpr_cli.allocation.status import is_feasible
 
@@ -117,8 +117,7 @@ def allocate_batch(method: str, W: ArrayLike, U: ArrayLike, tension_min: ArrayLi
     solve_time = np.zeros(K)
     max_iter = int(getattr(opts, "max_iter", 100))
     if spec.compiled:
-        code = CODE_PINV if method == "pinv" else spec.code
-        _batch_kernel(code, W, U, lo, hi, ref, tension, status, solve_time, make_bvls_work(m),
+        _batch_kernel(spec.code, W, U, lo, hi, ref, tension, status, solve_time, make_bvls_work(m),
                       max_iter)
     else:
         from time import perf_counter_ns

@@ -11,9 +11,10 @@ from cdpr_cli.allocation.closed_form import nullspace_into
 
 FloatArray = NDArray[np.float64]
 
+# the registry's codes (cdpr_cli.allocation.registry); pinv is nullspace with reference 0
 CODE_BVLS = 0
 CODE_NULLSPACE = 1
-CODE_PINV = 2  # nullspace with reference 0
+CODE_PINV = 2
 
 
 @numba.njit(cache=True, inline="always")

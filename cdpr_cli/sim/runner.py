@@ -18,7 +18,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cdpr_cli.allocation.batch import reference_tension
-from cdpr_cli.allocation.compiled import CODE_PINV
 from cdpr_cli.allocation.registry import get_allocator
 from cdpr_cli.allocation.status import RESIDUAL_RTOL, STATUS_RESIDUAL, is_feasible
 
@@ -111,7 +110,7 @@ def build_setup(scenario: Scenario, allocator: str | None = None) -> tuple[Setup
         velocity_std=np.array(noise.velocity_std if noise else np.zeros(6), dtype=float),
         tension_min=lo, tension_max=hi,
         reference=reference_tension(method, options, lo, hi),
-        allocator=CODE_PINV if method == "pinv" else spec.code,
+        allocator=spec.code,
         max_iter=int(options.get("max_iter", 100)),
         dt=float(scenario.simulation.dt), substeps=int(scenario.simulation.substeps),
         box_min=box_min, box_max=box_max,
