@@ -61,7 +61,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cdpr_cli.model.geometry import wrench_matrix_into
-from cdpr_cli.workspace.robot import WorkspaceRobot
+from cdpr_cli.workspace.robot import WorkspaceRobot, boundary_band
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -558,7 +558,7 @@ def capacity_margin(
         idx = np.flatnonzero(bad)
         Ws = wrench_matrices(P[idx], robot.base, robot.platform)
         cc = c[idx] if c.shape[0] > 1 else c
-        tol = 1e-9 * float(np.sum(np.maximum(np.abs(tmin), np.abs(tmax))))
+        tol = boundary_band(tmin, tmax)
         margin[idx] = _settle_rank_deficient(Ws, cc, h, tmin, tmax, robot.moment_length, tol)
     return MarginResult(margin, bad, robot.moment_length)
 
@@ -616,7 +616,7 @@ def margin_of_matrices(
     if settle and np.any(bad):
         idx = np.flatnonzero(bad)
         cc = c[idx] if c.shape[0] > 1 else c
-        tol = 1e-9 * float(np.sum(np.maximum(np.abs(tmin), np.abs(tmax))))
+        tol = boundary_band(tmin, tmax)
         margin[idx] = _settle_rank_deficient(W[idx], cc, h, tmin, tmax, moment_length, tol)
     return MarginResult(margin, bad, float(moment_length))
 

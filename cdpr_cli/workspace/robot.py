@@ -24,6 +24,12 @@ def _vector(values: ArrayLike, n: int, name: str) -> FloatArray:
     return np.ascontiguousarray(arr)
 
 
+def boundary_band(tension_min: ArrayLike, tension_max: ArrayLike) -> float:
+    """Width (N, scaled units) of the margin's boundary band for these tension bounds:
+    ``1e-9 * sum_i max(|tension_min_i|, |tension_max_i|)``."""
+    return 1e-9 * float(np.sum(np.maximum(np.abs(tension_min), np.abs(tension_max))))
+
+
 @dataclass(frozen=True)
 class WorkspaceRobot:
     """Geometry, tension limits and mass model of a cable robot.
@@ -103,7 +109,7 @@ class WorkspaceRobot:
         absolute value below it are within rounding of the boundary, where the
         verdict may differ from an LP solved with a feasibility tolerance.
         """
-        return 1e-9 * float(np.sum(np.maximum(np.abs(self.tension_min), np.abs(self.tension_max))))
+        return boundary_band(self.tension_min, self.tension_max)
 
     @classmethod
     def from_scenario(cls, scenario: Any) -> WorkspaceRobot:
