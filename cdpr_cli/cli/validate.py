@@ -87,8 +87,17 @@ def command(
             sc = loaded.model
             print(f"{file}: ok ({sc.name}, {sc.robot.n_cables} cables, {sc.duration:g} s)",
                   flush=True)
-            if preflight and warn_preflight(loaded):
-                warned = True
+            if not preflight:
+                continue
+            try:
+                if warn_preflight(loaded):
+                    warned = True
+            except Exception as exc:
+                # a bug in the preflight of one file must not hide the verdict on the others
+                if debug:
+                    raise
+                internal = True
+                err(f"{file}: preflight: {internal_error_message(exc)}")
     if internal:
         raise typer.Exit(EXIT_INTERNAL)
     if not all_good:

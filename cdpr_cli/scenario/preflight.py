@@ -87,7 +87,7 @@ def check_path(loaded: LoadedScenario) -> list[Issue]:
             f"{np.array2string(pose[i, :3], precision=3)} m, box {lo.tolist()} .. {hi.tolist()}); "
             "the run will stop there as diverged")))
     robot = WorkspaceRobot.from_scenario(sc)
-    U = required_wrenches(robot, vel, acc, deterministic_wrench(sc, t))
+    U = required_wrenches(robot, vel, acc, deterministic_wrench(sc, t), pose=pose)
     check = check_poses(robot, t, pose, U)
     bad = ~check.feasible | ~np.isfinite(check.margin)
     if bad[0]:
