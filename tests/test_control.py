@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cdpr_cli.control import SAT, SIGN, SmcGains, smc_wrench
+from cdpr_cli.controllers.smc import SAT, SIGN, SmcGains, smc_wrench
 from cdpr_cli.model.dynamics import coriolis_wrench, gravity_wrench, mass_matrix
 
 T = np.diag([0.067, 0.067, 0.067])

@@ -11,7 +11,7 @@ from cdpr_cli.model.dynamics import (
     gravity_wrench,
     mass_matrix,
 )
-from cdpr_cli.sim.integrators import Plant, make_rk4_work, rk4_step
+from cdpr_cli.plant.base import Plant, make_rk4_work, rk4_step
 
 
 def test_box_inertia_of_eq7() -> None:

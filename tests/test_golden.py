@@ -7,7 +7,6 @@ import json
 
 import numpy as np
 import pytest
-
 from golden import GOLDEN, cases, decimate, digest, simulate_case
 
 RECORD = json.loads(GOLDEN.read_text())

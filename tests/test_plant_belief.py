@@ -13,7 +13,7 @@ from cdpr_cli.plant.mujoco_oracle import MujocoRobot, euler_rate_matrix
 from cdpr_cli.plant.registry import PAPER, RIGID_BODY
 from cdpr_cli.plant.step import model_wrench_into
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.sim.integrators import Plant
+from cdpr_cli.plant.base import Plant
 from cdpr_cli.sim.runner import build_setup, simulate_in_memory
 
 mujoco = pytest.importorskip("mujoco")

@@ -22,7 +22,7 @@ from cdpr_cli.plant.rigid_body import (
 )
 from cdpr_cli.plant.step import plant_step
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.sim.integrators import Plant, make_rk4_work
+from cdpr_cli.plant.base import Plant, make_rk4_work
 from cdpr_cli.sim.runner import robot_arrays, simulate_in_memory
 
 pytest.importorskip("mujoco")

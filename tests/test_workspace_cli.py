@@ -218,7 +218,7 @@ def test_path_check_agrees_with_lp() -> None:
         assert not np.any(chk.feasible[idx] & ~lp)
         assert np.array_equal(chk.feasible[idx][outside], lp[outside])
     # U = A Xdd + Q Xd - P - H: case 2's disturbances enter with a minus sign
-    from cdpr_cli.sim.disturbance import deterministic_wrench
+    from cdpr_cli.plant.disturbance import deterministic_wrench
 
     H = deterministic_wrench(sc, chk.time[:3])
     assert np.any(H != 0)

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cdpr_cli._clock import monotonic_ns
 from cdpr_cli.allocation.bvls import BvlsWork, make_bvls_work
-from cdpr_cli.allocation.compiled import allocate_compiled, allocator_params
+from cdpr_cli.allocation.compiled import allocate_with, allocator_params
 from cdpr_cli.allocation.registry import get_allocator
 from cdpr_cli.allocation.status import is_feasible
 from cdpr_cli.errors import UnsupportedRobotError
@@ -63,24 +63,25 @@ def reference_tension(method: str, options: dict[str, Any], lo: FloatArray,
                       hi: FloatArray) -> FloatArray:
     """The reference tension (N) of an allocator with ``options`` for bounds ``lo``, ``hi``."""
     ref = options.get("reference")
-    if method == "pinv":
+    spec = get_allocator(method)
+    if spec.zero_reference:
         return np.zeros_like(lo)
     if ref is None:
-        mid = get_allocator(method).options.mid_range_reference
+        mid = spec.options.mid_range_reference
         return 0.5 * (lo + hi) if mid else np.zeros_like(lo)
     return per_cable(ref, lo.shape[0], "reference")
 
 
 @numba.njit(cache=True)
-def _batch_kernel(code: int, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+def _batch_kernel(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                   ref: FloatArray, tension: FloatArray, status: IntArray,
                   solve_time: FloatArray, wk: BvlsWork, max_iter: int,
                   params: FloatArray) -> None:
     buf = np.zeros(2, np.int64)
     for k in range(W.shape[0]):
         t0 = monotonic_ns(buf)
-        status[k] = allocate_compiled(code, W[k], U[k], lo, hi, ref, tension[k], wk, max_iter,
-                                      params)
+        status[k] = allocate_with(kernel, user, W[k], U[k], lo, hi, ref, tension[k], wk,
+                                  max_iter, params)
         solve_time[k] = (monotonic_ns(buf) - t0) * 1e-9
 
 
@@ -135,8 +136,8 @@ def allocate_batch(method: str, W: ArrayLike, U: ArrayLike, tension_min: ArrayLi
     solve_time = np.zeros(K)
     max_iter = int(getattr(opts, "max_iter", 100))
     if spec.compiled:
-        _batch_kernel(spec.code, W, U, lo, hi, ref, tension, status, solve_time, make_bvls_work(m),
-                      max_iter, allocator_params(values, dt))
+        _batch_kernel(spec.load_kernel(), spec.user_arg, W, U, lo, hi, ref, tension, status,
+                      solve_time, make_bvls_work(m), max_iter, allocator_params(values, dt))
     else:
         from time import perf_counter_ns
 

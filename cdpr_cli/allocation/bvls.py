@@ -616,3 +616,11 @@ def finish_status(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     if not residual_norm(W, U, out) <= RESIDUAL_RTOL * (1.0 + unorm):
         status |= STATUS_RESIDUAL
     return status
+
+
+@numba.njit(cache=True)  # no arithmetic here: safe under any error model
+def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+           ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
+           params: FloatArray) -> int:
+    """The closed loop's kernel (the family's signature, :mod:`cdpr_cli.allocation.compiled`)."""
+    return bvls_nearest(W, U, lo, hi, ref, out, wk, max_iter)

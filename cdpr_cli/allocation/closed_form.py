@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cdpr_cli.allocation._linalg import LsqWork, minnorm_lstsq
+from cdpr_cli.allocation.bvls import COLS, RHS, BvlsWork
 from cdpr_cli.allocation.status import (
     RESIDUAL_RTOL,
     STATUS_OK,
@@ -57,3 +58,11 @@ def nullspace_into(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     for j in range(m):
         out[j] += ref[j]
     return bound_and_residual_status(W, U, lo, hi, out) | (STATUS_SINGULAR if rank < p else 0)
+
+
+@numba.njit(cache=True)  # no arithmetic here: safe under any error model
+def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+           ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
+           params: FloatArray) -> int:
+    """The closed loop's kernel (the family's signature, :mod:`cdpr_cli.allocation.compiled`)."""
+    return nullspace_into(W, U, lo, hi, ref, out, wk.ivec[COLS], wk.vec[RHS], wk.lsq)

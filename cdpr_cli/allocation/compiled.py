@@ -1,4 +1,9 @@
-"""Dispatch of the compiled allocators by registry code (used inside numba kernels).
+"""The compiled allocators' common call: the tension-rate limit around a family kernel.
+
+Every compiled allocator has a kernel of one signature (see :func:`allocate_with`),
+defined in its own module and named by its registry entry; the closed loop and the batch
+API receive the chosen kernel as an argument, so that numba compiles only the allocator a
+configuration uses.
 
 ``params`` carries an allocator's numeric options (:func:`allocator_params`):
 ``params[P_OBJECTIVE]`` the polygon objective code, ``params[P_RATE]`` the tension-rate
@@ -15,22 +20,11 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.allocation.bvls import COLS, RHS, BvlsWork, bvls_nearest
-from cdpr_cli.allocation.closed_form import nullspace_into
-from cdpr_cli.allocation.improved_closed_form import improved_closed_form
-from cdpr_cli.allocation.polygon import OBJECTIVES, polygon
-from cdpr_cli.allocation.puncture import puncture
+from cdpr_cli.allocation.bvls import BvlsWork
+from cdpr_cli.allocation.polygon import OBJECTIVES
 from cdpr_cli.allocation.status import STATUS_RATE_LIMITED
 
 FloatArray = NDArray[np.float64]
-
-# the registry's codes (cdpr_cli.allocation.registry); pinv is nullspace with reference 0
-CODE_BVLS = 0
-CODE_NULLSPACE = 1
-CODE_PINV = 2
-CODE_IMPROVED_CLOSED_FORM = 4
-CODE_PUNCTURE = 5
-CODE_POLYGON = 6
 
 P_OBJECTIVE, P_RATE = 0, 1
 N_PARAMS = 2
@@ -51,19 +45,21 @@ def allocator_params(options: dict[str, Any], dt: float | None) -> FloatArray:
     return params
 
 
-@numba.njit(cache=True)  # no arithmetic here: safe under any error model
-def _dispatch(code: int, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
-              ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
-              params: FloatArray) -> int:
-    if code == CODE_BVLS:
-        return bvls_nearest(W, U, lo, hi, ref, out, wk, max_iter)
-    if code == CODE_IMPROVED_CLOSED_FORM:
-        return improved_closed_form(W, U, lo, hi, ref, out, wk)
-    if code == CODE_PUNCTURE:
-        return puncture(W, U, lo, hi, ref, out, wk)
-    if code == CODE_POLYGON:
-        return polygon(W, U, lo, hi, ref, out, wk, int(params[P_OBJECTIVE]), max_iter)
-    return nullspace_into(W, U, lo, hi, ref, out, wk.ivec[COLS], wk.vec[RHS], wk.lsq)
+@numba.njit(cache=True)
+def python_level_kernel(user: Any, W: FloatArray, U: FloatArray, lo: FloatArray,
+                        hi: FloatArray, ref: FloatArray, out: FloatArray, wk: BvlsWork,
+                        max_iter: int, params: FloatArray) -> int:
+    """The kernel slot of a Python-level allocator (qp, LP): never called, since their loop
+    runs in Python around the same compiled steps; it only keeps the loop's types whole."""
+    return 0
+
+
+@numba.njit(cache=True)
+def plugin_kernel(user: Any, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+                  ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
+                  params: FloatArray) -> int:
+    """The kernel of a plugin allocator: calls its ``user(W, U, lo, hi, ref, out) -> int``."""
+    return user(W, U, lo, hi, ref, out)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -105,21 +101,26 @@ def remember(out: FloatArray, wk: BvlsWork) -> None:
 
 
 @numba.njit(cache=True)
-def allocate_compiled(code: int, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
-                      ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
-                      params: FloatArray) -> int:
-    """Solve one allocation problem with the allocator ``code``; tensions (N) into ``out``.
+def allocate_with(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: FloatArray,
+                  hi: FloatArray, ref: FloatArray, out: FloatArray, wk: BvlsWork,
+                  max_iter: int, params: FloatArray) -> int:
+    """Solve one allocation problem with the allocator ``kernel``; tensions (N) into ``out``.
 
-    ``ref`` is the reference tension (zeros for pinv). Returns status bits.
+    ``kernel`` is a registry entry's compiled kernel, called as
+    ``kernel(user, W, U, lo, hi, ref, out, wk, max_iter, params) -> status`` (``user``:
+    the plugin's function, or :data:`cdpr_cli.registry.NO_USER`). ``W`` (n, m) is the wrench matrix, ``U``
+    (n,) the wanted wrench (N, N m), ``lo``/``hi``/``ref`` (m,) the bounds and reference
+    tension (N; zeros for pinv). The tension-rate limit ``params[P_RATE]`` narrows the
+    bounds around the previous answer. Returns status bits.
     """
     rate = params[P_RATE]
     if rate < np.inf:
         if rate_bounds(lo, hi, rate, wk):
             aux = wk.aux  # full rows (2m + 8 long): the kernels take m from W, not from lo
-            status = _dispatch(code, W, U, aux[RLO], aux[RHI], ref, out, wk, max_iter, params)
+            status = kernel(user, W, U, aux[RLO], aux[RHI], ref, out, wk, max_iter, params)
             status |= rate_limited_status(lo, hi, out, wk)
         else:
-            status = _dispatch(code, W, U, lo, hi, ref, out, wk, max_iter, params)
+            status = kernel(user, W, U, lo, hi, ref, out, wk, max_iter, params)
         remember(out, wk)
         return status
-    return _dispatch(code, W, U, lo, hi, ref, out, wk, max_iter, params)
+    return kernel(user, W, U, lo, hi, ref, out, wk, max_iter, params)

@@ -99,3 +99,11 @@ def improved_closed_form(W: FloatArray, U: FloatArray, lo: FloatArray, hi: Float
     # a failure is reported by what the clipped tension does: it misses U (the residual
     # bit), unless the clipping moved it by less than the residual tolerance
     return bound_and_residual_status(W, U, lo, hi, out) | singular
+
+
+@numba.njit(cache=True)  # no arithmetic here: safe under any error model
+def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+           ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
+           params: FloatArray) -> int:
+    """The closed loop's kernel (the family's signature, :mod:`cdpr_cli.allocation.compiled`)."""
+    return improved_closed_form(W, U, lo, hi, ref, out, wk)

@@ -19,6 +19,8 @@ LP), or HiGHS fails, the answer is the bounded least-squares tension nearest 0
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -100,3 +102,13 @@ class LpAllocator:
             failed = STATUS_SOLVER_FAILED
         status = bvls_nearest(W, U, lo, hi, np.zeros(m), out, self.work, self.max_iter)
         return int(status) | failed | singular
+
+
+def make_optimally_safe(m: int, options: dict[str, Any], max_iter: int = 100) -> LpAllocator:
+    """The registry's factory of ``optimally_safe`` (``options`` are validated)."""
+    return LpAllocator("optimally_safe", m, max_iter=max_iter)
+
+
+def make_min_max(m: int, options: dict[str, Any], max_iter: int = 100) -> LpAllocator:
+    """The registry's factory of ``min_max`` (``options`` are validated)."""
+    return LpAllocator("min_max", m, max_iter=max_iter)

@@ -153,3 +153,20 @@ class MinMaxOptions(_Options):
     """
 
     max_iter: int = Field(default=100, ge=1)
+
+
+class PluginOptions(_Options):
+    """Options of an allocator installed by a plugin (``cdpr.allocators`` entry point).
+
+    Attributes
+    ----------
+    reference : float, list of float or None
+        The reference tension ``ref`` handed to the plugin's function, N; ``None`` is the
+        mid-range ``(min + max) / 2`` of the bounds.
+    max_rate : float or None
+        Tension-rate limit, N/s, applied around the plugin as around the built-ins.
+    """
+
+    reference: TensionSpec | None = None
+    max_rate: RateLimit = None
+    mid_range_reference: ClassVar[bool] = True

@@ -229,3 +229,11 @@ def polygon(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, ref: F
         t = tp[j] + N[j, 0] * lx + N[j, 1] * ly
         out[j] = min(max(t, lo[j]), hi[j])
     return bound_and_residual_status(W, U, lo, hi, out)
+
+
+@numba.njit(cache=True)  # no arithmetic here: safe under any error model
+def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+           ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
+           params: FloatArray) -> int:
+    """The closed loop's kernel (the family's signature, :mod:`cdpr_cli.allocation.compiled`)."""
+    return polygon(W, U, lo, hi, ref, out, wk, int(params[0]), max_iter)

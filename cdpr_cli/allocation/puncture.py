@@ -128,3 +128,11 @@ def puncture(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, ref: 
     if rank < p:
         singular = STATUS_SINGULAR
     return bound_and_residual_status(W, U, lo, hi, out) | singular
+
+
+@numba.njit(cache=True)  # no arithmetic here: safe under any error model
+def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
+           ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
+           params: FloatArray) -> int:
+    """The closed loop's kernel (the family's signature, :mod:`cdpr_cli.allocation.compiled`)."""
+    return puncture(W, U, lo, hi, ref, out, wk)

@@ -54,15 +54,10 @@ class RateLimited:
 def make_python_allocator(method: str, m: int, options: dict[str, Any], max_iter: int = 100,
                           dt: float | None = None) -> PythonAllocator:
     """The callable of a non-compiled allocator with validated ``options``."""
-    alloc: PythonAllocator
-    if method == "qp":
-        from cdpr_cli.allocation.qp import QpAllocator
+    from cdpr_cli.allocation.registry import get_allocator
+    from cdpr_cli.registry import resolve
 
-        alloc = QpAllocator(m, solver=options.get("solver", "daqp"), max_iter=max_iter)
-    else:
-        from cdpr_cli.allocation.lp import LpAllocator
-
-        alloc = LpAllocator(method, m, max_iter=max_iter)
+    alloc: PythonAllocator = resolve(get_allocator(method).python)(m, options, max_iter)
     rate = options.get("max_rate")
     if rate is not None:
         if dt is None:

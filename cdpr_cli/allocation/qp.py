@@ -85,3 +85,8 @@ class QpAllocator:
         # None means "infeasible": the bounded least-squares answer, whose own
         # residual test marks the step
         return int(bvls_nearest(W, U, lo, hi, ref, out, self.work, self.max_iter)) | failed
+
+
+def make(m: int, options: dict[str, Any], max_iter: int = 100) -> QpAllocator:
+    """The registry's factory of ``qp`` (``options`` are validated)."""
+    return QpAllocator(m, solver=options.get("solver", "daqp"), max_iter=max_iter)

@@ -7,7 +7,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.control import SmcGains, smc_into
+from cdpr_cli.controllers.smc import SmcGains, smc_into
 from cdpr_cli.controllers.ctc import CtcGains, ctc_into
 from cdpr_cli.controllers.gravity import gravity_only_into
 from cdpr_cli.controllers.registry import CTC, SMC

@@ -1,7 +1,7 @@
 """Computed-torque control with PD feedback (the field's standard baseline; CASPR's
 ``ComputedTorqueController``).
 
-Sign convention: the same error as the SMC of :mod:`cdpr_cli.control`,
+Sign convention: the same error as the SMC of :mod:`cdpr_cli.controllers.smc`,
 ``e = X_meas - X_d`` and ``e_dot = Xd_meas - Xd_d``, so the feedback enters with a minus:
 
 ``U = A (Xdd_d - Kd e_dot - Kp e) + Q(Xd_meas) Xd_meas - P``
@@ -14,13 +14,15 @@ damping ratio ``zeta``. U is the wrench ``[F; M]`` (N, N m, world frame).
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.model.dynamics import coriolis_into
+from cdpr_cli.model.dynamics import inverse_dynamics_into
+from cdpr_cli.plant.base import Plant
+from cdpr_cli.plant.step import model_wrench_into
 
 FloatArray = NDArray[np.float64]
 
@@ -56,11 +58,7 @@ def ctc_into(gains: CtcGains, mass: float, inertia: FloatArray, gravity: FloatAr
     Kp, Kd = gains.Kp, gains.Kd
     for i in range(6):
         a[i] = ref_acc[i] - Kd[i] * (vel[i] - ref_vel[i]) - Kp[i] * (pose[i] - ref_pose[i])
-    coriolis_into(inertia, vel, U_out)  # U = Q(v) v, then add A a - P
-    for i in range(3):
-        U_out[i] += mass * (a[i] - gravity[i])
-    for i in range(3):
-        U_out[3 + i] += inertia[i, 0] * a[3] + inertia[i, 1] * a[4] + inertia[i, 2] * a[5]
+    inverse_dynamics_into(mass, inertia, gravity, vel, a, U_out)
 
 
 def ctc_wrench(gains: CtcGains, mass: float, inertia: FloatArray, gravity: FloatArray,
@@ -80,3 +78,22 @@ def _ctc(gains: CtcGains, mass: float, inertia: FloatArray, gravity: FloatArray,
          pose: FloatArray, vel: FloatArray, ref_pose: FloatArray, ref_vel: FloatArray,
          ref_acc: FloatArray, U_out: FloatArray, a: FloatArray) -> None:
     ctc_into(gains, mass, inertia, gravity, pose, vel, ref_pose, ref_vel, ref_acc, U_out, a)
+
+
+def setup(plan: Any) -> CtcGains:
+    """The kernel's gains from the run plan's ``controller`` section."""
+    kp, kd = plan.scenario.controller.gains()
+    return CtcGains(np.array(kp, dtype=float), np.array(kd, dtype=float))
+
+
+@numba.njit(cache=True)
+def kernel(user: Any, gains: CtcGains, belief: Plant, com: FloatArray, pose: FloatArray,
+           vel: FloatArray, ref_pose: FloatArray, ref_vel: FloatArray, ref_acc: FloatArray,
+           s_out: FloatArray, U_out: FloatArray, a: FloatArray, R: FloatArray) -> None:
+    """The closed loop's kernel (the family's signature, :mod:`cdpr_cli.controllers`);
+    computed torque has no sliding surface: ``s_out`` is zero."""
+    for i in range(s_out.shape[0]):
+        s_out[i] = 0.0
+    ctc_into(gains, belief.mass, belief.inertia, belief.gravity, pose, vel, ref_pose, ref_vel,
+             ref_acc, U_out, a)
+    model_wrench_into(belief, com, pose, vel, a, U_out, R)

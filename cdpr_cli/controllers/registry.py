@@ -1,64 +1,58 @@
 """Name-keyed registry of controllers (``controller.type`` in a scenario).
 
-The codes are the ones the compiled loop dispatches on
-(:func:`cdpr_cli.controllers.compiled.control_into`). A bad name raises
-:class:`~cdpr_cli.errors.UnknownNameError` listing the valid ones. Importing this
-module imports no numeric code.
+Each entry names its module's ``kernel`` (the family's signature, :mod:`cdpr_cli.controllers`)
+and ``setup``; the closed loop receives the kernel as an argument, so only the controller a
+run uses is compiled. Installed packages add controllers through the entry-point group
+``cdpr.controllers`` (:mod:`cdpr_cli.plugins`). A bad name raises
+:class:`~cdpr_cli.errors.UnknownNameError` listing the valid ones. Importing this module
+imports no numeric code.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
-from cdpr_cli.errors import UnknownNameError
-
-SMC, CTC, NONE = 0, 1, 2
+from cdpr_cli.registry import Entry, Registry
 
 
 @dataclass(frozen=True)
-class ControllerSpec:
-    """What the registry knows of one controller.
+class ControllerSpec(Entry):
+    """A controller (fields of :class:`~cdpr_cli.registry.Entry`).
 
     Attributes
     ----------
-    name : str
-        The ``controller.type`` of a scenario.
-    code : int
-        Integer tag of the compiled loop.
-    module : str
-        The module implementing it.
-    summary : str
-        One line for help texts and docs.
+    sliding_surface : bool
+        Whether it writes a sliding surface (``sliding_surface`` series).
     """
 
-    name: str
-    code: int
-    module: str
-    summary: str
+    sliding_surface: bool = False
 
 
-CONTROLLERS: dict[str, ControllerSpec] = {
-    spec.name: spec
-    for spec in (
-        ControllerSpec("smc", SMC, "cdpr_cli.control",
-                       "sliding-mode control of the paper, eq. (9)-(15)"),
-        ControllerSpec("ctc", CTC, "cdpr_cli.controllers.ctc",
-                       "computed torque with PD feedback, U = A(Xdd_d - Kd e_dot - Kp e) "
-                       "+ Q(Xd)Xd - P, e = X_meas - X_d"),
-        ControllerSpec("none", NONE, "cdpr_cli.controllers.gravity",
-                       "no feedback: U = -P (static gravity compensation)"),
-    )
-}
+_C = "cdpr_cli.controllers."
+
+
+def _plugin_controller(plugin: Any) -> ControllerSpec:
+    return ControllerSpec(plugin.name, plugin.summary, kernel=_C + "plugin:kernel",
+                          setup=_C + "plugin:setup", plugin=plugin.package, user=plugin.obj)
+
+
+CONTROLLERS: Registry[ControllerSpec] = Registry("controller", [
+    ControllerSpec("smc", "sliding-mode control of the paper, eq. (9)-(15)",
+                   kernel=_C + "smc:kernel", setup=_C + "smc:setup", sliding_surface=True),
+    ControllerSpec("ctc", "computed torque with PD feedback, U = A(Xdd_d - Kd e_dot - Kp e) "
+                   "+ Q(Xd)Xd - P, e = X_meas - X_d", kernel=_C + "ctc:kernel",
+                   setup=_C + "ctc:setup"),
+    ControllerSpec("none", "no feedback: U = -P (static gravity compensation)",
+                   kernel=_C + "gravity:kernel", setup=_C + "gravity:setup"),
+], group="cdpr.controllers", plugin_entry=_plugin_controller)
 
 
 def get_controller(name: str) -> ControllerSpec:
     """Return the registry entry of ``name`` or raise UnknownNameError listing the valid names."""
-    try:
-        return CONTROLLERS[name]
-    except KeyError:
-        raise UnknownNameError("controller", name, list(CONTROLLERS)) from None
+    return CONTROLLERS.get(name)
 
 
 def controller_names() -> list[str]:
-    """Names of all registered controllers, in registry order."""
-    return list(CONTROLLERS)
+    """Names of all registered controllers, in registry order (plugins last)."""
+    return CONTROLLERS.names()

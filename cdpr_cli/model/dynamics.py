@@ -37,6 +37,23 @@ def coriolis_into(inertia: FloatArray, vel: FloatArray, out: FloatArray) -> None
     out[5] = wx * ty - wy * tx
 
 
+@numba.njit(cache=True, inline="always")
+def inverse_dynamics_into(mass: float, inertia: FloatArray, gravity: FloatArray,
+                          vel: FloatArray, a: FloatArray, U: FloatArray) -> None:
+    """``U = A a + Q(vel) vel - P`` (6,) of the paper's model, N and N m, world frame.
+
+    ``a`` (6,) is the pose acceleration (m/s^2, rad/s^2), ``vel`` (6,) the pose rate, the
+    centre of mass at the platform origin (the controllers' common tail; an offset centre
+    of mass and the Newton-Euler model are added by
+    :func:`cdpr_cli.plant.step.model_wrench_into`).
+    """
+    coriolis_into(inertia, vel, U)  # U = Q(v) v, then add A a - P
+    for i in range(3):
+        U[i] += mass * (a[i] - gravity[i])
+    for i in range(3):
+        U[3 + i] += inertia[i, 0] * a[3] + inertia[i, 1] * a[4] + inertia[i, 2] * a[5]
+
+
 @numba.njit(cache=True)
 def acceleration_into(mass: float, inertia: FloatArray, inertia_inv: FloatArray,
                       gravity: FloatArray, W: FloatArray, tau: FloatArray, H: FloatArray,

@@ -17,11 +17,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.plant.registry import get_plant
 
 if TYPE_CHECKING:
     from cdpr_cli.scenario.models import Scenario
-    from cdpr_cli.sim.integrators import Plant
+    from cdpr_cli.plant.base import Plant
 
 ANCHOR_STREAM = 9001  # spawn key of the anchor-error stream (far from the loop's 0, 1, 2)
 
@@ -32,8 +31,9 @@ def anchor_errors(seed: int, m: int, std: float) -> NDArray[np.float64]:
     return std * rng.standard_normal((m, 3))
 
 
-def controller_plant(scenario: Scenario, plant: Plant) -> tuple[Plant, NDArray[np.float64]]:
-    """The controller's :class:`~cdpr_cli.sim.integrators.Plant` and believed centre of
+def controller_plant(scenario: Scenario, plant: Plant,
+                     model: int) -> tuple[Plant, NDArray[np.float64]]:
+    """The controller's :class:`~cdpr_cli.plant.base.Plant` and believed centre of
     mass (3,) (platform frame, m) for ``scenario``: the true one (``robot.platform.com``)
     plus ``controller.model_error.com_offset``.
 
@@ -42,9 +42,10 @@ def controller_plant(scenario: Scenario, plant: Plant) -> tuple[Plant, NDArray[n
     scenario : Scenario
     plant : Plant
         The simulated (true) robot.
+    model : int
+        The code of the controller's dynamics model (:mod:`cdpr_cli.plant.registry`).
     """
-    name = scenario.controller.model or scenario.simulation.model
-    belief = plant._replace(model=get_plant(name).code)
+    belief = plant._replace(model=model)
     err = scenario.controller.model_error
     if err is None:
         return belief, plant.com.copy()

@@ -17,7 +17,7 @@ from cdpr_cli.errors import Issue, ScenarioError
 if TYPE_CHECKING:
     from cdpr_cli.plant.elastic import Cables
     from cdpr_cli.scenario.models import Scenario
-    from cdpr_cli.sim.integrators import Plant
+    from cdpr_cli.plant.base import Plant
 
 SUBSTEP_RULE = 0.5
 """Largest ``h * w_max`` allowed, h the RK4 step (s), w_max the fastest cable/winch mode
@@ -47,7 +47,6 @@ def build_cables(scenario: Scenario, plant: Plant, method: str,
     ``simulation.substeps`` is too few for the elastic cable mode."""
     from cdpr_cli.model.geometry import cable_lengths
     from cdpr_cli.plant.elastic import (
-        ELASTIC,
         Cables,
         default_kd,
         fastest_mode,
@@ -55,9 +54,11 @@ def build_cables(scenario: Scenario, plant: Plant, method: str,
         rest_lengths,
     )
 
+    from cdpr_cli.plant.registry import ELASTIC, get_cable_model
+
     robot = scenario.robot
     m = len(robot.cables)
-    if robot.cable_model.type != "elastic":
+    if get_cable_model(robot.cable_model.type).code != ELASTIC:
         return ideal_cables(m)
     w = robot.winches
     assert w is not None  # the model validator requires winches with elastic cables

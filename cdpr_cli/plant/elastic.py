@@ -36,7 +36,7 @@ period. The winch state persists in the plant's scratch between control periods.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -44,7 +44,7 @@ from numpy.typing import NDArray
 
 from cdpr_cli.model.dynamics import acceleration_into
 from cdpr_cli.model.geometry import cable_lengths_into, wrench_matrix_into
-from cdpr_cli.plant.registry import RIGID_BODY
+from cdpr_cli.plant.registry import ELASTIC, IDEAL, RIGID_BODY
 from cdpr_cli.plant.rigid_body import (
     angular_velocity_into,
     euler_from_rotation_into,
@@ -54,12 +54,10 @@ from cdpr_cli.plant.rigid_body import (
     rhs_given_w,
     rotation_from_quaternion_into,
 )
-from cdpr_cli.sim.integrators import Plant, Rk4Work
+from cdpr_cli.plant.base import Plant, Rk4Work
 
 FloatArray = NDArray[np.float64]
 
-IDEAL, ELASTIC = 0, 1
-CABLE_MODELS = {"ideal": IDEAL, "elastic": ELASTIC}
 NP = 13  # platform part of the elastic integrator state (paper uses the first 12)
 
 
@@ -305,3 +303,24 @@ def record_elastic(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
             rate = k * (velocity[j] - r * speed[j])
             T = r * (tau_d[j] + cab.kp * (tau_d[j] - applied[j]) - cab.kd * rate)
             torque[j] = min(max(T, -cab.torque_max), cab.torque_max)
+
+
+@numba.njit(cache=True)
+def step_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: FloatArray,
+                H: FloatArray, dt: float, substeps: int, wk: Rk4Work) -> None:
+    """The closed loop's plant step with elastic cables: the platform (model
+    ``plant.model``) and the winches; the desired tensions are ``wk.tau_d`` (set by
+    :func:`record_kernel`), ``tau`` is not read."""
+    elastic_step(plant, cab, X, V, wk.tau_d, H, dt, substeps, wk)
+
+
+@numba.njit(cache=True)
+def record_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
+                  applied: FloatArray, out: Any, i: int, wk: Rk4Work) -> None:
+    """Sample ``i`` of a :class:`~cdpr_cli.sim.loop.Chunk`: cable lengths and rates, the
+    angular velocity, the applied (elastic) tensions and the winch series."""
+    omega = out.angular_velocity
+    velocity = out.cable_velocity
+    lengths_rates_into(X, V, plant.base, plant.platform, out.cable_length, velocity, omega, i)
+    record_elastic(plant, cab, X, V, applied, velocity[i], omega[i], out.rest_length[i],
+                   out.winch_angle[i], out.winch_speed[i], out.winch_torque[i], wk)

@@ -8,11 +8,13 @@ registry existed; :func:`paper_step` is the same arithmetic, so runs stay bit-id
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.sim.integrators import Plant, Rk4Work, rk4_step
+from cdpr_cli.plant.base import Plant, Rk4Work, rk4_step
 
 FloatArray = NDArray[np.float64]
 
@@ -25,3 +27,10 @@ def paper_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray, H: F
     h = dt / substeps
     for _ in range(substeps):
         rk4_step(plant, X, V, tau, H, h, wk)
+
+
+@numba.njit(cache=True)
+def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
+           H: FloatArray, dt: float, substeps: int, wk: Rk4Work) -> None:
+    """The closed loop's plant step (the family's signature, :mod:`cdpr_cli.plant.registry`)."""
+    paper_step(plant, X, V, tau, H, dt, substeps, wk)

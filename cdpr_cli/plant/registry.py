@@ -1,59 +1,110 @@
-"""Name-keyed registry of plant (and controller-belief) dynamics models.
+"""Name-keyed registries of the plant's two families: the platform dynamics
+(``simulation.model``, ``controller.model``) and the cable models
+(``robot.cable_model.type``).
 
-A bad name raises :class:`~cdpr_cli.errors.UnknownNameError` listing the valid ones.
-The codes are the ones the compiled kernels of :mod:`cdpr_cli.plant.step` test.
+A dynamics model's kernel advances the platform by one control period; a cable model may
+replace that step (elastic cables integrate the platform and the winches together) and
+records its own series. Kernels share one signature each (``paper:kernel``,
+``elastic:step_kernel``, ``step:record_ideal``) and are passed to the closed loop as
+arguments, so only the models a run uses are compiled. A bad name raises
+:class:`~cdpr_cli.errors.UnknownNameError` listing the valid ones. Importing this module
+imports no numeric code.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
-from cdpr_cli.errors import UnknownNameError
+from cdpr_cli.registry import Entry, Registry
 
 PAPER = 0
 RIGID_BODY = 1
+IDEAL, ELASTIC = 0, 1
 
 
 @dataclass(frozen=True)
-class PlantSpec:
-    """What the registry knows of one dynamics model.
+class PlantSpec(Entry):
+    """A dynamics model (fields of :class:`~cdpr_cli.registry.Entry`).
 
     Attributes
     ----------
-    name : str
-        Key used in scenario files (``simulation.model``, ``controller.model``).
     code : int
-        Integer tag used by the compiled kernels.
-    summary : str
-        One line for help texts.
+        The tag the :class:`~cdpr_cli.plant.base.Plant` tuple carries, read by the
+        controller's model wrench and by the elastic step.
     """
 
-    name: str
-    code: int
-    summary: str
+    code: int = PAPER
 
 
-PLANTS: dict[str, PlantSpec] = {
-    spec.name: spec
-    for spec in (
-        PlantSpec("paper", PAPER,
-                  "the paper's eq. (2)/(7): Euler-angle rates taken as the angular velocity, "
-                  "constant body inertia"),
-        PlantSpec("rigid_body", RIGID_BODY,
-                  "exact Newton-Euler: omega = E(phi) phi_dot, world inertia R T R^T, "
-                  "gyroscopic term, unit quaternion inside the integrator"),
-    )
-}
+@dataclass(frozen=True)
+class CableModelSpec(Entry):
+    """A cable model (fields of :class:`~cdpr_cli.registry.Entry`).
+
+    Attributes
+    ----------
+    code : int
+        The tag of :class:`~cdpr_cli.plant.elastic.Cables`.
+    step : str
+        ``"module:function"`` of a plant step that replaces the dynamics model's
+        (empty: the dynamics model's step, the cables only transmit the tensions).
+    record : str
+        ``"module:function"`` recording the cable series of a sample.
+    needs_substeps : bool
+        Whether ``simulation.substeps`` must resolve the cables' own modes.
+    applied_is_request : bool
+        Whether the applied tension is the (clipped) request; False when the cables make
+        their own tension (elastic: from their stretch).
+    """
+
+    code: int = IDEAL
+    step: str = ""
+    record: str = ""
+    needs_substeps: bool = False
+    applied_is_request: bool = True
+
+
+_P = "cdpr_cli.plant."
+
+PLANTS: Registry[PlantSpec] = Registry("model", [
+    PlantSpec("paper", "the paper's eq. (2)/(7): Euler-angle rates taken as the angular "
+              "velocity, constant body inertia", kernel=_P + "paper:kernel", code=PAPER),
+    PlantSpec("rigid_body", "exact Newton-Euler: omega = E(phi) phi_dot, world inertia "
+              "R T R^T, gyroscopic term, unit quaternion inside the integrator",
+              kernel=_P + "rigid_body:kernel", code=RIGID_BODY),
+])
+
+CABLE_MODELS: Registry[CableModelSpec] = Registry("cable model", [
+    CableModelSpec("ideal", "inextensible massless cables: the applied tension is the "
+                   "request, clipped to [0, max]", setup=_P + "cables:build_cables",
+                   record=_P + "step:record_ideal", code=IDEAL),
+    CableModelSpec("elastic", "axially elastic cables on winches with a tension loop "
+                   "(cable_model: elastic, winches: ...)", setup=_P + "cables:build_cables",
+                   step=_P + "elastic:step_kernel", record=_P + "elastic:record_kernel",
+                   code=ELASTIC, needs_substeps=True, applied_is_request=False),
+])
 
 
 def get_plant(name: str) -> PlantSpec:
     """Return the registry entry of ``name`` or raise UnknownNameError listing the valid names."""
-    try:
-        return PLANTS[name]
-    except KeyError:
-        raise UnknownNameError("model", name, list(PLANTS)) from None
+    return PLANTS.get(name)
 
 
 def plant_names() -> list[str]:
     """Names of all registered models, in registry order."""
-    return list(PLANTS)
+    return PLANTS.names()
+
+
+def get_cable_model(name: str) -> CableModelSpec:
+    """The cable model ``name``, or UnknownNameError listing the valid names."""
+    return CABLE_MODELS.get(name)
+
+
+def step_kernel(plant_code: int, cable_code: int) -> Any:
+    """The plant-step kernel for a dynamics model and a cable model, by their codes."""
+    from cdpr_cli.registry import resolve
+
+    cable = next(c for c in CABLE_MODELS if c.code == cable_code)
+    if cable.step:
+        return resolve(cable.step)
+    return next(p for p in PLANTS if p.code == plant_code).load_kernel()

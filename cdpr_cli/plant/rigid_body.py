@@ -24,12 +24,14 @@ The controller may use the same model (``controller.model: rigid_body``):
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from cdpr_cli.model.geometry import rotation_into, wrench_matrix_into
-from cdpr_cli.sim.integrators import Plant, Rk4Work
+from cdpr_cli.plant.base import Plant, Rk4Work
 
 FloatArray = NDArray[np.float64]
 
@@ -233,3 +235,10 @@ def rigid_wrench_into(mass: float, inertia: FloatArray, gravity: FloatArray, pos
     t2 = T[2, 0] * ab0 + T[2, 1] * ab1 + T[2, 2] * ab2 + (wb0 * L1 - wb1 * L0)
     for i in range(3):
         U[3 + i] = R[i, 0] * t0 + R[i, 1] * t1 + R[i, 2] * t2
+
+
+@numba.njit(cache=True)
+def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
+           H: FloatArray, dt: float, substeps: int, wk: Rk4Work) -> None:
+    """The closed loop's plant step (the family's signature, :mod:`cdpr_cli.plant.registry`)."""
+    rigid_body_step(plant, X, V, tau, H, dt, substeps, wk)

@@ -1,4 +1,5 @@
-"""Compiled dispatch of the plant models by registry code (used inside the closed loop)."""
+"""What the loop asks of the plant besides its step: the controller's model wrench and the
+recording of ideal cables (the elastic ones record in :mod:`cdpr_cli.plant.elastic`)."""
 
 from __future__ import annotations
 
@@ -9,36 +10,25 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cdpr_cli.model.geometry import rotation_into
-from cdpr_cli.plant.elastic import (
-    ELASTIC,
-    Cables,
-    elastic_step,
-    lengths_rates_into,
-    record_elastic,
-)
-from cdpr_cli.plant.paper import paper_step
+from cdpr_cli.plant.base import Plant, Rk4Work
+from cdpr_cli.plant.elastic import Cables, lengths_rates_into
 from cdpr_cli.plant.registry import RIGID_BODY
-from cdpr_cli.plant.rigid_body import rigid_body_step, rigid_wrench_into
-from cdpr_cli.sim.integrators import Plant, Rk4Work
+from cdpr_cli.plant.rigid_body import rigid_wrench_into
 
 FloatArray = NDArray[np.float64]
 
 
-@numba.njit(cache=True)
 def plant_step(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: FloatArray,
                H: FloatArray, dt: float, substeps: int, wk: Rk4Work) -> None:
     """Advance ``X``, ``V`` (pose, m and rad, and its derivative) by one control period
     ``dt`` (s) with the model ``plant.model``; tensions ``tau`` (N) and ``H`` held.
 
-    With elastic cables the desired tensions are ``wk.tau_d`` (set by
-    :func:`~cdpr_cli.plant.elastic.record_cables`) and the winches are integrated too.
+    A Python-level convenience over the registries' kernels (the closed loop receives the
+    kernel itself). With elastic cables the desired tensions are ``wk.tau_d``.
     """
-    if cab.model == ELASTIC:
-        elastic_step(plant, cab, X, V, wk.tau_d, H, dt, substeps, wk)
-    elif plant.model == RIGID_BODY:
-        rigid_body_step(plant, X, V, tau, H, dt, substeps, wk)
-    else:
-        paper_step(plant, X, V, tau, H, dt, substeps, wk)
+    from cdpr_cli.plant.registry import step_kernel
+
+    step_kernel(plant.model, cab.model)(plant, cab, X, V, tau, H, dt, substeps, wk)
 
 
 @numba.njit(cache=True, inline="always")
@@ -47,7 +37,7 @@ def model_wrench_into(belief: Plant, com: FloatArray, pose: FloatArray, vel: Flo
     """Rewrite the SMC wrench ``U`` for the controller's model ``belief.model`` and its
     believed centre-of-mass offset ``com`` (3,) (platform frame, m).
 
-    :func:`~cdpr_cli.control.smc_into` computes ``U`` with the paper's model and leaves
+    :func:`~cdpr_cli.controllers.smc.smc_into` computes ``U`` with the paper's model and leaves
     the commanded pose acceleration ``a`` (6,) in its scratch; for ``rigid_body`` the
     wrench producing ``a`` is recomputed with the Newton-Euler model. With a centre of
     mass at ``r = R com`` from the platform origin O (the point whose pose is tracked)
@@ -89,15 +79,10 @@ def model_wrench_into(belief: Plant, com: FloatArray, pose: FloatArray, vel: Flo
     U[5] += r0 * U[1] - r1 * U[0]
 
 
-@numba.njit(cache=True, inline="always")
-def record_cables(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
-                  applied: FloatArray, out: Any, i: int, wk: Rk4Work) -> None:
-    """Sample ``i`` of a :class:`~cdpr_cli.sim.loop.Chunk`: cable lengths and rates and
-    the angular velocity of the true state ``(X, V)``; with elastic cables also the
-    applied (elastic) tensions and the winch series (:func:`record_elastic`)."""
-    omega = out.angular_velocity
-    velocity = out.cable_velocity
-    lengths_rates_into(X, V, plant.base, plant.platform, out.cable_length, velocity, omega, i)
-    if cab.model == ELASTIC:
-        record_elastic(plant, cab, X, V, applied, velocity[i], omega[i], out.rest_length[i],
-                       out.winch_angle[i], out.winch_speed[i], out.winch_torque[i], wk)
+@numba.njit(cache=True)
+def record_ideal(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
+                 applied: FloatArray, out: Any, i: int, wk: Rk4Work) -> None:
+    """Sample ``i`` of a :class:`~cdpr_cli.sim.loop.Chunk` with ideal cables: cable lengths
+    and rates and the angular velocity of the true state ``(X, V)``."""
+    lengths_rates_into(X, V, plant.base, plant.platform, out.cable_length, out.cable_velocity,
+                       out.angular_velocity, i)

@@ -973,7 +973,7 @@ class Noise(_Model):
 
 
 class Sensing(_Model):
-    """What the controller measures (:mod:`cdpr_cli.sim.sensing`).
+    """What the controller measures (:mod:`cdpr_cli.sensing.kernels`).
 
     ``type: state`` (the default) is the true state plus the ``noise:`` block.
     ``type: encoders`` measures cable lengths, ``res round((l + offset + n) / res)``,

@@ -9,7 +9,7 @@ runs the very same code around its call.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -17,16 +17,12 @@ from numpy.typing import NDArray
 
 from cdpr_cli._clock import monotonic_ns
 from cdpr_cli.allocation.bvls import BvlsWork
-from cdpr_cli.allocation.compiled import allocate_compiled
+from cdpr_cli.allocation.compiled import allocate_with
 from cdpr_cli.allocation.status import residual_norm
-from cdpr_cli.control import SmcGains
-from cdpr_cli.controllers.compiled import control_into
-from cdpr_cli.controllers.ctc import CtcGains
-from cdpr_cli.controllers.registry import NONE
 from cdpr_cli.model.geometry import cable_wrench_into
+from cdpr_cli.plant.base import Plant, Rk4Work
+from cdpr_cli.plant.disturbance import disturbance_into
 from cdpr_cli.plant.elastic import Cables
-from cdpr_cli.plant.step import model_wrench_into, plant_step, record_cables
-from cdpr_cli.sim.disturbance import disturbance_into
 from cdpr_cli.sim.divergence import (
     LEFT_FRAME,
     NON_FINITE,
@@ -36,8 +32,7 @@ from cdpr_cli.sim.divergence import (
     POSITION_ERROR,
     SINGULARITY,
 )
-from cdpr_cli.sim.integrators import Plant, Rk4Work
-from cdpr_cli.sim.sensing import SensingSetup, SensingWork, sense_into
+from cdpr_cli.sensing.kernels import SensingSetup, SensingWork
 from cdpr_cli.trajectory import evaluate_into
 
 FloatArray = NDArray[np.float64]
@@ -48,15 +43,13 @@ class Setup(NamedTuple):
     """Everything constant over a run, in kernel form (units of the scenario: SI, rad)."""
 
     plant: Plant
-    gains: SmcGains
     trajectory: FloatArray  # segment table of cdpr_cli.trajectory
-    disturbances: FloatArray  # term table of cdpr_cli.sim.disturbance
+    disturbances: FloatArray  # term table of cdpr_cli.plant.disturbance
     pose_std: FloatArray  # (6,)
     velocity_std: FloatArray  # (6,)
     tension_min: FloatArray  # (m,) N
     tension_max: FloatArray  # (m,) N
     reference: FloatArray  # (m,) allocator reference tension, N
-    allocator: int  # registry code
     max_iter: int
     dt: float  # s
     substeps: int
@@ -67,8 +60,7 @@ class Setup(NamedTuple):
     controller_plant: Plant  # the controller's belief (model, parameters); plant = the truth
     controller_com: FloatArray  # (3,) believed centre-of-mass offset, platform frame, m
     cables: Cables  # cable model and winches (cdpr_cli.plant.elastic)
-    controller: int  # registry code of cdpr_cli.controllers.registry
-    ctc: CtcGains
+    gains: Any  # the controller's parameters: what its module's setup(plan) returns
     sensing: SensingSetup
 
 
@@ -134,10 +126,26 @@ class Scratch(NamedTuple):
     sense: SensingWork
 
 
+class Kernels(NamedTuple):
+    """The compiled family kernels of one configuration, passed to :func:`run_chunk` as
+    arguments so that numba compiles (and caches) one loop per combination and no other
+    member of any family (:mod:`cdpr_cli.sim.plan`)."""
+
+    allocate: Any  # allocator kernel, cdpr_cli.allocation.compiled.allocate_with
+    allocate_user: Any  # a plugin allocator's function, or NO_USER
+    control: Any  # controller kernel, cdpr_cli.controllers
+    control_user: Any
+    sense: Any  # sensing kernel, cdpr_cli.sensing.kernels
+    step: Any  # plant step: dynamics model or cable model, cdpr_cli.plant.registry
+    record: Any  # the cable model's recording of a sample
+
+
 @numba.njit(cache=True, inline="always")
 def control_step(setup: Setup, i: int, t: float, X: FloatArray, V: FloatArray, noise: Noise,
-                 out: Chunk, scr: Scratch) -> None:
-    """Record the state, measure, evaluate reference and SMC; leaves W(X_meas) in ``scr.W``."""
+                 out: Chunk, scr: Scratch, control: Any, control_user: Any,
+                 sense: Any) -> None:
+    """Record the state, measure, evaluate reference and control; leaves W(X_meas) in
+    ``scr.W``."""
     out.time[i] = t
     # namedtuple fields are read once: every attribute access costs a refcount pair
     pose, vel, mpose, mvel = out.pose[i], out.velocity[i], out.measured_pose[i], \
@@ -151,20 +159,16 @@ def control_step(setup: Setup, i: int, t: float, X: FloatArray, V: FloatArray, n
         mvel[a] = V[a] + vel_std[a] * nvel[a]
     # lengths are measured on the true robot; FK solves with the controller's geometry
     p, b = setup.plant, setup.controller_plant
-    out.fk_status[i] = sense_into(setup.sensing, scr.sense, p.base, p.platform, p.pulleys,
-                                  b.base, b.platform, b.pulleys, X, noise.lengths[i], mpose,
-                                  mvel, out.sensed_lengths[i])
+    out.fk_status[i] = sense(setup.sensing, scr.sense, p.base, p.platform, p.pulleys,
+                             b.base, b.platform, b.pulleys, X, noise.lengths[i], mpose, mvel,
+                             out.sensed_lengths[i])
     rpose, rvel, racc = out.reference_pose[i], out.reference_velocity[i], \
         out.reference_acceleration[i]
     evaluate_into(setup.trajectory, t, rpose, rvel, racc)
-    p = setup.controller_plant
-    control_into(setup.controller, setup.gains, setup.ctc, p.mass, p.inertia, p.gravity,
-                 mpose, mvel, rpose, rvel, racc, out.sliding_surface[i], out.wrench[i], scr.a)
-    # the controller's model (paper or rigid_body) with its centre of mass maps the
-    # commanded acceleration to U (`none`: a static pose, zero velocity and acceleration)
-    model_wrench_into(p, setup.controller_com, mpose, scr.a if setup.controller == NONE else mvel,
-                      scr.a, out.wrench[i], scr.R)
-    cable_wrench_into(mpose, p.base, p.platform, p.pulleys, scr.W, scr.R)
+    # the controller computes U with its model (paper or rigid_body) and centre of mass
+    control(control_user, setup.gains, b, setup.controller_com, mpose, mvel, rpose, rvel, racc,
+            out.sliding_surface[i], out.wrench[i], scr.a, scr.R)
+    cable_wrench_into(mpose, b.base, b.platform, b.pulleys, scr.W, scr.R)
     disturbance_into(setup.disturbances, t, noise.disturbance[i], out.disturbance[i])
 
 
@@ -177,7 +181,7 @@ def _diverged(scr: Scratch, code: int, value: float, limit: float) -> int:
 
 @numba.njit(cache=True, inline="always")
 def apply_step(setup: Setup, i: int, X: FloatArray, V: FloatArray, out: Chunk,
-               scr: Scratch, integrate: bool) -> int:
+               scr: Scratch, integrate: bool, step: Any, record: Any) -> int:
     """Clip the request, record the residual, check the sample, integrate one period.
 
     Returns a code of :mod:`cdpr_cli.sim.divergence`: ``OK``, or why the run must stop
@@ -188,7 +192,7 @@ def apply_step(setup: Setup, i: int, X: FloatArray, V: FloatArray, out: Chunk,
     tmax, req, applied = setup.tension_max, out.tension_requested[i], out.tension_applied[i]
     for j in range(tmax.shape[0]):
         applied[j] = min(max(req[j], 0.0), tmax[j])  # a cable cannot push, a winch saturates
-    record_cables(setup.plant, setup.cables, X, V, applied, out, i, scr.rk4)
+    record(setup.plant, setup.cables, X, V, applied, out, i, scr.rk4)
     out.residual[i] = residual_norm(scr.W, out.wrench[i], applied)
     pose, ref, limits = out.pose[i], out.reference_pose[i], setup.limits
     ep = 0.0
@@ -204,8 +208,8 @@ def apply_step(setup: Setup, i: int, X: FloatArray, V: FloatArray, out: Chunk,
         return _diverged(scr, ORIENTATION_ERROR, eo, limits[1])
     if not integrate:
         return OK
-    plant_step(setup.plant, setup.cables, X, V, applied, out.disturbance[i], setup.dt,
-               setup.substeps, scr.rk4)
+    step(setup.plant, setup.cables, X, V, applied, out.disturbance[i], setup.dt, setup.substeps,
+         scr.rk4)
     for a in range(6):
         if not (np.isfinite(X[a]) and np.isfinite(V[a])):
             return _diverged(scr, NON_FINITE, 0.0, 0.0)
@@ -222,25 +226,28 @@ def apply_step(setup: Setup, i: int, X: FloatArray, V: FloatArray, out: Chunk,
 
 @numba.njit(cache=True)
 def run_chunk(setup: Setup, k0: int, n: int, n_total: int, X: FloatArray, V: FloatArray,
-              noise: Noise, out: Chunk, scr: Scratch, budget_ns: int) -> tuple[int, int]:
+              noise: Noise, out: Chunk, scr: Scratch, budget_ns: int,
+              kernels: Kernels) -> tuple[int, int]:
     """Simulate samples ``k0 .. k0+n-1`` of ``n_total`` with a compiled allocator.
 
     ``X`` and ``V`` (6,) are the state at ``t_k0`` on entry and at the next
     sample on return. The chunk ends early once ``budget_ns`` of wall time have
     passed, so that the caller sees interrupts within that time whatever a step
-    costs. Returns ``(samples written, divergence code)``.
+    costs. ``kernels`` are the configuration's family kernels. Returns
+    ``(samples written, divergence code)``.
     """
+    allocate, allocate_user, control, control_user, sense, step, record = kernels
     start = monotonic_ns(scr.clock)
     for i in range(n):
         k = k0 + i
-        control_step(setup, i, k * setup.dt, X, V, noise, out, scr)
+        control_step(setup, i, k * setup.dt, X, V, noise, out, scr, control, control_user, sense)
         t0 = monotonic_ns(scr.clock)
-        out.status[i] = allocate_compiled(setup.allocator, scr.W, out.wrench[i],
-                                          setup.tension_min, setup.tension_max,
-                                          setup.reference, out.tension_requested[i],
-                                          scr.alloc, setup.max_iter, setup.alloc_params)
+        out.status[i] = allocate_with(allocate, allocate_user, scr.W, out.wrench[i],
+                                      setup.tension_min, setup.tension_max, setup.reference,
+                                      out.tension_requested[i], scr.alloc, setup.max_iter,
+                                      setup.alloc_params)
         out.solve_time[i] = (monotonic_ns(scr.clock) - t0) * 1e-9
-        code = apply_step(setup, i, X, V, out, scr, k + 1 < n_total)
+        code = apply_step(setup, i, X, V, out, scr, k + 1 < n_total, step, record)
         if code != OK:
             return i + 1, code
         if monotonic_ns(scr.clock) - start > budget_ns:

@@ -18,17 +18,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cdpr_cli.allocation.batch import reference_tension
-from cdpr_cli.allocation.registry import get_allocator
 from cdpr_cli.allocation.status import RESIDUAL_RTOL, STATUS_RESIDUAL, is_feasible
 from cdpr_cli.plant.belief import controller_plant
-from cdpr_cli.plant.cables import build_cables
-from cdpr_cli.plant.registry import get_plant
 from cdpr_cli.sim.interrupts import CHUNK_BUDGET_S, Interrupts
+from cdpr_cli.sim.plan import RunPlan, build_plan
 
 if TYPE_CHECKING:
     from cdpr_cli.scenario.loader import LoadedScenario
     from cdpr_cli.scenario.models import Scenario
-    from cdpr_cli.sim.loop import Chunk, Setup
+    from cdpr_cli.sim.loop import Chunk, Kernels, Setup
 
 FloatArray = NDArray[np.float64]
 Progress = Callable[[int, int], None]
@@ -87,13 +85,9 @@ def pulley_array(scenario: Scenario) -> FloatArray:
 
 
 def allocator_choice(scenario: Scenario, override: str | None) -> tuple[str, dict[str, Any]]:
-    """Method name and validated options; an override keeps the scenario's options only
-    when it names the same method (options are method-specific)."""
-    method = override or scenario.allocator.method
-    spec = get_allocator(method)
-    if method == scenario.allocator.method:
-        return method, scenario.allocator.options_model().model_dump()
-    return method, spec.options().model_dump()
+    """Method name and validated options (see :func:`cdpr_cli.sim.plan.build_plan`)."""
+    plan = build_plan(scenario, override)
+    return plan.method, plan.allocator_options
 
 
 def n_samples(scenario: Scenario) -> int:
@@ -101,49 +95,36 @@ def n_samples(scenario: Scenario) -> int:
     return round(scenario.duration / scenario.simulation.dt) + 1
 
 
-def build_setup(scenario: Scenario, allocator: str | None = None) -> tuple[Setup, str,
-                                                                           dict[str, Any]]:
-    """Kernel inputs of a scenario; returns ``(setup, method, options)``."""
+def build_setup(plan: RunPlan) -> Setup:
+    """The kernel inputs of a run plan (:class:`~cdpr_cli.sim.loop.Setup`)."""
     from cdpr_cli.allocation.batch import check_cables
     from cdpr_cli.allocation.compiled import allocator_params
-    from cdpr_cli.control import SWITCHING, SmcGains
-    from cdpr_cli.controllers.ctc import CtcGains
-    from cdpr_cli.controllers.registry import get_controller
-    from cdpr_cli.sim.disturbance import disturbance_table
-    from cdpr_cli.sim.integrators import Plant
+    from cdpr_cli.plant.base import Plant
+    from cdpr_cli.plant.disturbance import disturbance_table
     from cdpr_cli.sim.loop import Setup
-    from cdpr_cli.sim.sensing import sensing_setup
     from cdpr_cli.trajectory import Trajectory
 
+    scenario = plan.scenario
     arrays = robot_arrays(scenario)
-    method, options = allocator_choice(scenario, allocator)
-    spec = get_allocator(method)
+    method, options = plan.method, plan.allocator_options
     check_cables(method, len(scenario.robot.cables))
     lo, hi = arrays["tension_min"], arrays["tension_max"]
-    ctrl = scenario.controller
     noise = scenario.noise
     box_min, box_max = frame_box(scenario)
     inertia = arrays["inertia"]
-    # controllers other than the selected one get placeholder gains (the kernel's types)
-    smc = (SmcGains(np.array(ctrl.C, dtype=float), np.array(ctrl.alpha, dtype=float),
-                    SWITCHING[ctrl.switching], float(ctrl.boundary_layer))
-           if ctrl.type == "smc" else SmcGains(np.zeros(6), np.zeros(6), SWITCHING["sat"], 1.0))
-    kp, kd = ctrl.gains() if ctrl.type == "ctc" else (np.zeros(6), np.zeros(6))
     plant = Plant(arrays["mass"], inertia, np.linalg.inv(inertia), arrays["gravity"],
                   arrays["base_points"], arrays["platform_points"], pulley_array(scenario),
                   np.array(scenario.robot.platform.com or (0.0, 0.0, 0.0), dtype=float),
-                  get_plant(scenario.simulation.model).code)
-    belief, belief_com = controller_plant(scenario, plant)
-    setup = Setup(
+                  plan.dynamics.code)
+    belief, belief_com = controller_plant(scenario, plant, plan.belief.code)
+    return Setup(
         plant=plant,
-        gains=smc,
         trajectory=Trajectory.from_scenario(scenario).table,
         disturbances=disturbance_table([d.model_dump() for d in scenario.disturbances]),
         pose_std=np.array(noise.pose_std if noise else np.zeros(6), dtype=float),
         velocity_std=np.array(noise.velocity_std if noise else np.zeros(6), dtype=float),
         tension_min=lo, tension_max=hi,
         reference=reference_tension(method, options, lo, hi),
-        allocator=spec.code,
         max_iter=int(options.get("max_iter", 100)),
         dt=float(scenario.simulation.dt), substeps=int(scenario.simulation.substeps),
         box_min=box_min, box_max=box_max,
@@ -151,12 +132,10 @@ def build_setup(scenario: Scenario, allocator: str | None = None) -> tuple[Setup
                          scenario.simulation.limits.orientation_error], dtype=float),
         alloc_params=allocator_params(options, float(scenario.simulation.dt)),
         controller_plant=belief, controller_com=belief_com,
-        cables=build_cables(scenario, plant, method, options),
-        controller=get_controller(ctrl.type).code,
-        ctc=CtcGains(np.array(kp, dtype=float), np.array(kd, dtype=float)),
-        sensing=sensing_setup(scenario, len(scenario.robot.cables)),
+        cables=plan.cable_model.load_setup()(scenario, plant, method, options),
+        gains=plan.controller.load_setup()(plan),
+        sensing=plan.sensing.load_setup()(scenario, len(scenario.robot.cables)),
     )
-    return setup, method, options
 
 
 class SolveTimeQuantiles:
@@ -300,16 +279,18 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
     ``interrupted``; the samples computed so far are kept.
     """
     from cdpr_cli.allocation.bvls import make_bvls_work
-    from cdpr_cli.sim.disturbance import n_random_terms
+    from cdpr_cli.plant.disturbance import n_random_terms
     from cdpr_cli.sim.divergence import describe
-    from cdpr_cli.sim.integrators import make_rk4_work
+    from cdpr_cli.plant.base import make_rk4_work
     from cdpr_cli.sim.loop import Noise, Scratch, make_chunk, run_chunk
-    from cdpr_cli.sim.sensing import ENCODERS, length_noise_stream, make_sensing_work
+    from cdpr_cli.sensing.kernels import length_noise_stream, make_sensing_work
 
-    setup, method, options = build_setup(scenario, allocator)
-    spec = get_allocator(method)
+    plan = build_plan(scenario, allocator)
+    setup = build_setup(plan)
+    method, options, spec = plan.method, plan.allocator_options, plan.allocator
+    kernels = plan.kernels()
     m = setup.tension_max.shape[0]
-    total = n_samples(scenario)
+    total = plan.n_samples
     n_rand = n_random_terms(setup.disturbances)
     streams = [np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(3)]
     noisy = bool(np.any(setup.pose_std) or np.any(setup.velocity_std))
@@ -317,7 +298,7 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
                   make_rk4_work(m), make_bvls_work(m), np.zeros(2),
                   make_sensing_work(setup.sensing, m))
     length_noise = (length_noise_stream(scenario.seed)
-                    if setup.sensing.kind == ENCODERS and setup.sensing.noise_std > 0 else None)
+                    if plan.sensing.records_lengths and setup.sensing.noise_std > 0 else None)
     X = np.array(scenario.initial.pose, dtype=float)
     V = np.array(scenario.initial.velocity, dtype=float)
     size = min(chunk_size, total)
@@ -337,7 +318,7 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
     startup = 0.0
     t0 = time.perf_counter()
     try:
-        run_chunk(setup, 0, 0, total, X, V, empty, out, scr, budget)  # compile or load
+        run_chunk(setup, 0, 0, total, X, V, empty, out, scr, budget, kernels)  # compile or load
         startup = time.perf_counter() - t0
         if progress is not None:
             progress(0, total)
@@ -363,11 +344,12 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
                           pending.velocity[used:], pending.lengths[used:])
             n = noise.pose.shape[0]
             if qp is None:
-                written, code = run_chunk(setup, done, n, total, X, V, noise, out, scr, budget)
+                written, code = run_chunk(setup, done, n, total, X, V, noise, out, scr, budget,
+                                          kernels)
                 interrupted = False
             else:
                 written, code, interrupted = _python_chunk(setup, done, n, total, X, V, noise,
-                                                           out, scr, qp, budget)
+                                                           out, scr, qp, budget, kernels)
             used += written
             metrics.update(out, written, setup.tension_min, setup.tension_max)
             sink.append(out, written, is_feasible(out.status[:written]))
@@ -395,7 +377,7 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
 
 
 def _python_chunk(setup: Setup, k0: int, n: int, total: int, X: FloatArray, V: FloatArray,
-                  noise: Any, out: Chunk, scr: Any, qp: Any, budget_ns: int
+                  noise: Any, out: Chunk, scr: Any, qp: Any, budget_ns: int, kernels: Kernels
                   ) -> tuple[int, int, bool]:
     """The loop of :func:`~cdpr_cli.sim.loop.run_chunk` around a Python-level allocator.
 
@@ -409,12 +391,14 @@ def _python_chunk(setup: Setup, k0: int, n: int, total: int, X: FloatArray, V: F
     try:
         for i in range(n):
             k = k0 + i
-            control_step(setup, i, k * setup.dt, X, V, noise, out, scr)
+            control_step(setup, i, k * setup.dt, X, V, noise, out, scr, kernels.control,
+                         kernels.control_user, kernels.sense)
             t0 = time.perf_counter_ns()
             out.status[i] = qp(scr.W, out.wrench[i], setup.tension_min, setup.tension_max,
                                setup.reference, out.tension_requested[i])
             out.solve_time[i] = (time.perf_counter_ns() - t0) * 1e-9
-            code = apply_step(setup, i, X, V, out, scr, k + 1 < total)
+            code = apply_step(setup, i, X, V, out, scr, k + 1 < total, kernels.step,
+                              kernels.record)
             if code != 0:
                 return i + 1, code, False
             if time.perf_counter_ns() - start > budget_ns:
@@ -472,15 +456,11 @@ def run_scenario(loaded: LoadedScenario, output: Path, *, allocator: str | None 
     from cdpr_cli.io.writer import ResultsWriter
 
     scenario = loaded.model
-    method, _ = allocator_choice(scenario, allocator)
-    attrs = {"seed": scenario.seed, "name": scenario.name, "allocator": method,
-             "dt": float(scenario.simulation.dt), "model": scenario.simulation.model,
-             "cable_model": scenario.robot.cable_model.type,
-             "controller": scenario.controller.type,
-             "sensing": scenario.sensing.type if scenario.sensing else "state"}
-    encoders = scenario.sensing is not None and scenario.sensing.type == "encoders"
+    plan = build_plan(scenario, allocator)
+    attrs = plan.attrs()
+    encoders = plan.sensing.records_lengths
     inputs = [loaded.path] if loaded.path != "<string>" else []
-    with ResultsWriter(Path(output), n_samples(scenario), len(scenario.robot.cables), attrs,
+    with ResultsWriter(Path(output), plan.n_samples, len(scenario.robot.cables), attrs,
                        loaded.text, loaded.resolved_json(), robot_arrays(scenario),
                        inputs=inputs, sensing=encoders) as writer:
         summary = simulate(scenario, writer, allocator=allocator, progress=progress,

@@ -204,7 +204,7 @@ def check_path(
     -------
     PathCheck
     """
-    from cdpr_cli.sim.disturbance import deterministic_wrench
+    from cdpr_cli.plant.disturbance import deterministic_wrench
     from cdpr_cli.trajectory import Trajectory
 
     rob = WorkspaceRobot.from_scenario(scenario) if robot is None else robot

@@ -58,7 +58,6 @@ NOISE_STREAM, OFFSET_STREAM = 3, 4
 class SensingSetup(NamedTuple):
     """Constant sensing parameters of a run (kernel form)."""
 
-    kind: int  # STATE or ENCODERS
     resolution: float  # m per count, 0 = no rounding
     noise_std: float  # m
     offsets: FloatArray  # (m,) m
@@ -99,7 +98,7 @@ def sensing_setup(scenario: Scenario, m: int) -> SensingSetup:
     dt = float(scenario.simulation.dt)
     home = np.array(scenario.initial.pose, dtype=float)
     if s is None:
-        return SensingSetup(STATE, 0.0, 0.0, np.zeros(m), 0, DIFFERENCE, 1.0, dt, home,
+        return SensingSetup(0.0, 0.0, np.zeros(m), 0, DIFFERENCE, 1.0, dt, home,
                             DEFAULT_MAX_ITER, DEFAULT_XTOL, 1e-9)
     offsets = np.zeros(m)
     if s.type == "encoders" and s.offset == "relative" and s.offset_std > 0:
@@ -110,7 +109,7 @@ def sensing_setup(scenario: Scenario, m: int) -> SensingSetup:
     # quantisation moves each length by <= res/2, noise by a few sigma, offsets by theirs:
     # FK residuals within these bounds are the sensor's, not a failure
     tol = 1e-9 + s.resolution + 5.0 * s.noise_std + 5.0 * s.offset_std
-    return SensingSetup(ENCODERS if s.type == "encoders" else STATE, float(s.resolution),
+    return SensingSetup(float(s.resolution),
                         float(s.noise_std), offsets, int(s.delay),
                         JACOBIAN if s.velocity == "jacobian" else DIFFERENCE, alpha, dt, home,
                         DEFAULT_MAX_ITER, DEFAULT_XTOL, tol)
@@ -130,12 +129,38 @@ def length_noise_stream(seed: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed).spawn(5)[NOISE_STREAM])
 
 
-@numba.njit(cache=True, inline="always")
-def sense_into(ss: SensingSetup, sw: SensingWork, base: FloatArray, platform: FloatArray,
-               pulleys: FloatArray, fk_base: FloatArray, fk_platform: FloatArray,
-               fk_pulleys: FloatArray, X: FloatArray,
-               noise: FloatArray, mpose: FloatArray, mvel: FloatArray,
-               lengths_out: FloatArray) -> int:
+@numba.njit(cache=True)
+def state_kernel(ss: SensingSetup, sw: SensingWork, base: FloatArray, platform: FloatArray,
+                 pulleys: FloatArray, fk_base: FloatArray, fk_platform: FloatArray,
+                 fk_pulleys: FloatArray, X: FloatArray, noise: FloatArray,
+                 mpose: FloatArray, mvel: FloatArray, lengths_out: FloatArray) -> int:
+    """Sensing ``state``: the measurement ``mpose``/``mvel`` (6,) of period ``k - delay``.
+
+    The family's signature (:mod:`cdpr_cli.sensing.registry`); see :func:`encoders_kernel`
+    for the arguments. Returns ``FK_CONVERGED``.
+    """
+    delay = ss.delay
+    k = sw.k[0]
+    sw.k[0] = k + 1
+    slot = k % (delay + 1)
+    use = (k - delay) % (delay + 1) if k >= delay else 0
+    if delay == 0:
+        return FK_CONVERGED
+    rp, rv = sw.ring_pose, sw.ring_vel
+    for a in range(6):
+        rp[slot, a] = mpose[a]
+        rv[slot, a] = mvel[a]
+    for a in range(6):
+        mpose[a] = rp[use, a]
+        mvel[a] = rv[use, a]
+    return FK_CONVERGED
+
+
+@numba.njit(cache=True)
+def encoders_kernel(ss: SensingSetup, sw: SensingWork, base: FloatArray, platform: FloatArray,
+                 pulleys: FloatArray, fk_base: FloatArray, fk_platform: FloatArray,
+                 fk_pulleys: FloatArray, X: FloatArray, noise: FloatArray,
+                 mpose: FloatArray, mvel: FloatArray, lengths_out: FloatArray) -> int:
     """Replace the state measurement ``mpose``/``mvel`` (6,) by what the sensors give.
 
     ``X`` (6,) is the true pose, measured on the true geometry ``base``/``platform``/
@@ -150,17 +175,6 @@ def sense_into(ss: SensingSetup, sw: SensingWork, base: FloatArray, platform: Fl
     sw.k[0] = k + 1
     slot = k % (delay + 1)
     use = (k - delay) % (delay + 1) if k >= delay else 0
-    if ss.kind == STATE:
-        if delay == 0:
-            return FK_CONVERGED
-        rp, rv = sw.ring_pose, sw.ring_vel
-        for a in range(6):
-            rp[slot, a] = mpose[a]
-            rv[slot, a] = mvel[a]
-        for a in range(6):
-            mpose[a] = rp[use, a]
-            mvel[a] = rv[use, a]
-        return FK_CONVERGED
     # encoders: measure this period's lengths
     ring, lt, offsets = sw.ring_len, sw.l_true, ss.offsets
     res, sigma = ss.resolution, ss.noise_std

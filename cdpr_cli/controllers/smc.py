@@ -11,13 +11,15 @@ with ``sw = sign`` or ``sat(s / Delta)`` per component (eq. 15). U is the wrench
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.model.dynamics import coriolis_into
+from cdpr_cli.model.dynamics import inverse_dynamics_into
+from cdpr_cli.plant.base import Plant
+from cdpr_cli.plant.step import model_wrench_into
 
 FloatArray = NDArray[np.float64]
 
@@ -46,7 +48,7 @@ class SmcGains(NamedTuple):
     boundary_layer: float
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def smc_into(gains: SmcGains, mass: float, inertia: FloatArray, gravity: FloatArray,
              pose: FloatArray, vel: FloatArray, ref_pose: FloatArray, ref_vel: FloatArray,
              ref_acc: FloatArray, s_out: FloatArray, U_out: FloatArray,
@@ -67,11 +69,7 @@ def smc_into(gains: SmcGains, mass: float, inertia: FloatArray, gravity: FloatAr
         else:
             sw = min(1.0, max(-1.0, s / delta))
         a[i] = ref_acc[i] - alpha[i] * sw - C[i] * ed
-    coriolis_into(inertia, vel, U_out)  # U = Q(v) v, then add A a - P
-    for i in range(3):
-        U_out[i] += mass * (a[i] - gravity[i])
-    for i in range(3):
-        U_out[3 + i] += inertia[i, 0] * a[3] + inertia[i, 1] * a[4] + inertia[i, 2] * a[5]
+    inverse_dynamics_into(mass, inertia, gravity, vel, a, U_out)
 
 
 def smc_wrench(gains: SmcGains, mass: float, inertia: FloatArray, gravity: FloatArray,
@@ -84,3 +82,20 @@ def smc_wrench(gains: SmcGains, mass: float, inertia: FloatArray, gravity: Float
              f(pose, dtype=np.float64), f(vel, dtype=np.float64), f(ref_pose, dtype=np.float64),
              f(ref_vel, dtype=np.float64), f(ref_acc, dtype=np.float64), s, U, np.empty(6))
     return s, U
+
+
+def setup(plan: Any) -> SmcGains:
+    """The kernel's gains from the run plan's ``controller`` section."""
+    c = plan.scenario.controller
+    return SmcGains(np.array(c.C, dtype=float), np.array(c.alpha, dtype=float),
+                    SWITCHING[c.switching], float(c.boundary_layer))
+
+
+@numba.njit(cache=True)
+def kernel(user: Any, gains: SmcGains, belief: Plant, com: FloatArray, pose: FloatArray,
+           vel: FloatArray, ref_pose: FloatArray, ref_vel: FloatArray, ref_acc: FloatArray,
+           s_out: FloatArray, U_out: FloatArray, a: FloatArray, R: FloatArray) -> None:
+    """The closed loop's kernel (the family's signature, :mod:`cdpr_cli.controllers`)."""
+    smc_into(gains, belief.mass, belief.inertia, belief.gravity, pose, vel, ref_pose, ref_vel,
+             ref_acc, s_out, U_out, a)
+    model_wrench_into(belief, com, pose, vel, a, U_out, R)

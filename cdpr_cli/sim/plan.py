@@ -1,0 +1,111 @@
+"""The run plan: a validated scenario resolved once into what a run needs.
+
+Every family name of the scenario (allocator, controller, the plant's and the controller's
+dynamics, cable model, sensing) is looked up in its registry here and nowhere else; the
+setup of the kernels, the writer's attributes and the report read the plan, never the raw
+names again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+from cdpr_cli.allocation.registry import AllocatorSpec, get_allocator
+from cdpr_cli.controllers.registry import ControllerSpec, get_controller
+from cdpr_cli.plant.registry import CableModelSpec, PlantSpec, get_cable_model, get_plant
+from cdpr_cli.sensing.registry import SensingSpec, get_sensing
+
+if TYPE_CHECKING:
+    from cdpr_cli.scenario.models import Scenario
+    from cdpr_cli.sim.loop import Kernels
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """What one run of a scenario is, with every name resolved.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        The validated scenario (immutable).
+    allocator : AllocatorSpec
+        The allocator used (the scenario's, or an override).
+    allocator_options : dict
+        Its validated options (an override keeps the scenario's options only when it names
+        the same method: options are method-specific).
+    controller : ControllerSpec
+    dynamics : PlantSpec
+        The plant's model (``simulation.model``).
+    belief : PlantSpec
+        The controller's model (``controller.model``, default the plant's).
+    cable_model : CableModelSpec
+    sensing : SensingSpec
+    n_samples : int
+        ``round(duration / dt) + 1``.
+    """
+
+    scenario: Scenario
+    allocator: AllocatorSpec
+    allocator_options: dict[str, Any] = field(hash=False)
+    controller: ControllerSpec
+    dynamics: PlantSpec
+    belief: PlantSpec
+    cable_model: CableModelSpec
+    sensing: SensingSpec
+    n_samples: int
+
+    @property
+    def method(self) -> str:
+        """The allocator's name."""
+        return self.allocator.name
+
+    @property
+    def configuration(self) -> str:
+        """One line naming the compiled configuration (for the compile notice)."""
+        return (f"{self.dynamics.name} plant, {self.cable_model.name} cables, "
+                f"{self.sensing.name} sensing, {self.controller.name}, {self.allocator.name}")
+
+    def attrs(self) -> dict[str, Any]:
+        """The results file's root attributes that say what was simulated."""
+        sc = self.scenario
+        return {"seed": sc.seed, "name": sc.name, "allocator": self.method,
+                "dt": float(sc.simulation.dt), "model": self.dynamics.name,
+                "cable_model": self.cable_model.name, "controller": self.controller.name,
+                "sensing": self.sensing.name}
+
+    def kernels(self) -> Kernels:
+        """The compiled family kernels of this configuration (imports numba)."""
+        from cdpr_cli.registry import resolve
+        from cdpr_cli.sim.loop import Kernels
+
+        step = (resolve(self.cable_model.step) if self.cable_model.step
+                else self.dynamics.load_kernel())
+        alloc = (self.allocator.load_kernel() if self.allocator.compiled
+                 else resolve("cdpr_cli.allocation.compiled:python_level_kernel"))
+        return Kernels(alloc,
+                       self.allocator.user_arg, self.controller.load_kernel(),
+                       self.controller.user_arg, self.sensing.load_kernel(), step,
+                       resolve(self.cable_model.record))
+
+
+def build_plan(scenario: Scenario, allocator: str | None = None) -> RunPlan:
+    """Resolve ``scenario`` (validated) into its run plan; ``allocator`` overrides the
+    scenario's method. Raises UnknownNameError for a name no registry holds."""
+    method = allocator or scenario.allocator.method
+    spec = get_allocator(method)
+    if method == scenario.allocator.method:
+        options = scenario.allocator.options_model().model_dump()
+    else:
+        assert spec.options is not None
+        options = spec.options().model_dump()
+    ctrl = scenario.controller
+    return RunPlan(
+        scenario=scenario, allocator=spec, allocator_options=options,
+        controller=get_controller(ctrl.type),
+        dynamics=get_plant(scenario.simulation.model),
+        belief=get_plant(ctrl.model or scenario.simulation.model),
+        cable_model=get_cable_model(scenario.robot.cable_model.type),
+        sensing=get_sensing(scenario.sensing.type if scenario.sensing else "state"),
+        n_samples=round(scenario.duration / scenario.simulation.dt) + 1,
+    )
