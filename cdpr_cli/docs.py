@@ -299,7 +299,7 @@ def _allocator_section(undocumented: list[str]) -> list[str]:
         "method's options (from the allocator registry, `cdpr_cli.allocation.registry`):",
         "",
     ]
-    for spec in ALLOCATORS.values():
+    for spec in ALLOCATORS.entries:
         lines += [f"### `{spec.name}`", "", _markdown(spec.summary) + ".", ""]
         if spec.options.model_fields:
             lines += _table(spec.options, undocumented)

@@ -140,3 +140,22 @@ class IncompatibleRunsError(CdprError):
     def __init__(self, differences: Sequence[str]) -> None:
         self.differences = list(differences)
         super().__init__("runs cannot be compared:\n  " + "\n  ".join(self.differences))
+
+
+class PluginError(CdprError):
+    """An installed plugin (an entry point of ``cdpr.allocators`` / ``cdpr.controllers``)
+    failed to load, has the wrong signature, or raised.
+
+    Attributes
+    ----------
+    name : str
+        The plugin's entry-point name.
+    package : str
+        The distribution that installed it.
+    reason : str
+        What went wrong.
+    """
+
+    def __init__(self, name: str, package: str, reason: str) -> None:
+        self.name, self.package, self.reason = name, package, reason
+        super().__init__(f"plugin {name!r} (package {package}): {reason}")

@@ -22,7 +22,6 @@ from typing import Any, Generic, TypeVar
 
 from cdpr_cli.errors import UnknownNameError
 
-
 NO_USER = 0
 """The ``user`` argument of a built-in's kernel (only plugin kernels read it)."""
 
@@ -77,7 +76,8 @@ class Entry:
 
     def load_setup(self) -> Callable[..., Any]:
         """The setup function (imports its module)."""
-        return resolve(self.setup)  # type: ignore[no-any-return]
+        setup: Callable[..., Any] = resolve(self.setup)
+        return setup
 
 
 E = TypeVar("E", bound=Entry)

@@ -188,14 +188,16 @@ def test_batch_shapes_and_per_cable_bounds(robot: dict) -> None:
         allocate_batch("bvls", W[:, :5], U, 0, 1)
 
 
-def test_registry_codes_are_the_kernel_codes() -> None:
-    from cdpr_cli.allocation import compiled
+def test_registry_entries_name_their_kernels() -> None:
+    from cdpr_cli.registry import resolve
 
     for name in allocator_names():
         spec = get_allocator(name)
         if spec.compiled:
-            assert getattr(compiled, f"CODE_{name.upper()}") == spec.code
-    assert len({get_allocator(n).code for n in allocator_names()}) == len(allocator_names())
+            kernel = spec.load_kernel()
+            assert hasattr(kernel, "py_func"), name  # a numba dispatcher
+        else:
+            assert callable(resolve(spec.python)), name
     assert [n for n in allocator_names() if not get_allocator(n).compiled] == [
         "qp", "optimally_safe", "min_max"]
 

@@ -22,7 +22,7 @@ def test_registry_names_codes_and_scenario_types() -> None:
     from cdpr_cli.scenario.models import Controller
 
     assert controller_names() == ["smc", "ctc", "none"]
-    assert [get_controller(n).code for n in controller_names()] == [0, 1, 2]
+    assert all(hasattr(get_controller(n).load_kernel(), "py_func") for n in controller_names())
     members = typing.get_args(typing.get_args(Controller)[0])
     tags = {typing.get_args(m.model_fields["type"].annotation)[0] for m in members}
     assert tags == set(controller_names())

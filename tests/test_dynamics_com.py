@@ -9,8 +9,8 @@ import pytest
 
 from cdpr_cli.model.dynamics import com_required_wrenches, gravity_wrenches
 from cdpr_cli.model.geometry import rotation_matrix, wrench_matrix
-from cdpr_cli.scenario.loader import load_scenario
 from cdpr_cli.plant.base import Plant, make_rk4_work, rk4_step
+from cdpr_cli.scenario.loader import load_scenario
 from cdpr_cli.sim.runner import robot_arrays, simulate_in_memory
 
 CASE1 = Path(__file__).resolve().parents[1] / "scenarios" / "case1.yaml"

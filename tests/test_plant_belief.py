@@ -8,13 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cdpr_cli.plant.base import Plant
 from cdpr_cli.plant.belief import ANCHOR_STREAM, anchor_errors
 from cdpr_cli.plant.mujoco_oracle import MujocoRobot, euler_rate_matrix
 from cdpr_cli.plant.registry import PAPER, RIGID_BODY
 from cdpr_cli.plant.step import model_wrench_into
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.plant.base import Plant
-from cdpr_cli.sim.runner import build_setup, simulate_in_memory
+from cdpr_cli.sim.runner import build_setup_of, simulate_in_memory
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -22,7 +22,7 @@ mujoco = pytest.importorskip("mujoco")
 def test_model_error_changes_only_the_belief(case1_path: Path) -> None:
     over = ["controller.model_error={mass_scale: 1.3, inertia_scale: 0.8, "
             "com_offset: [0.01, 0, -0.02], anchor_std: 0.005}", "seed=7"]
-    setup, _, _ = build_setup(load_scenario(case1_path, over).model)
+    setup = build_setup_of(load_scenario(case1_path, over).model)
     true, belief = setup.plant, setup.controller_plant
     assert true.mass == 10.0 and belief.mass == pytest.approx(13.0)
     np.testing.assert_allclose(belief.inertia, 0.8 * true.inertia)
@@ -36,7 +36,7 @@ def test_model_error_changes_only_the_belief(case1_path: Path) -> None:
     np.testing.assert_allclose(d, 0.005 * rng.standard_normal((8, 3)), rtol=0, atol=1e-15)
     assert not np.array_equal(anchor_errors(8, 8, 0.005), d)
     # and no model error at all gives the plant itself
-    setup0, _, _ = build_setup(load_scenario(case1_path).model)
+    setup0 = build_setup_of(load_scenario(case1_path).model)
     assert setup0.controller_plant.mass == setup0.plant.mass
     np.testing.assert_array_equal(setup0.controller_plant.base, setup0.plant.base)
     np.testing.assert_array_equal(setup0.controller_com, np.zeros(3))

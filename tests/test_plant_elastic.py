@@ -12,7 +12,7 @@ import pytest
 from cdpr_cli.errors import ScenarioError
 from cdpr_cli.plant.mujoco_oracle import MujocoRobot, replay
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.sim.runner import build_setup, robot_arrays, run_scenario, simulate_in_memory
+from cdpr_cli.sim.runner import build_setup_of, robot_arrays, run_scenario, simulate_in_memory
 
 ELASTIC = ["robot.cable_model={type: elastic}", "robot.winches={}"]
 HOLD = ["trajectory=[{type: hold, duration: 0.3}]", "initial.pose=[1.0, 1.0, 2.0, 0, 0, 0]",
@@ -149,10 +149,10 @@ def test_validation(case1_path: Path) -> None:
     assert info.value.issues[0].path == "robot.cables.2.EA"
     sc = load_scenario(case1_path, ELASTIC).model
     with pytest.raises(ScenarioError, match=r"use substeps >= 4"):
-        build_setup(sc)
+        build_setup_of(sc)
     sc = load_scenario(case1_path, [*ELASTIC, "robot.cables.0.EA=1e5",
                                     "robot.cables.0.damping=10", "simulation.substeps=4"]).model
-    cab = build_setup(sc)[0].cables
+    cab = build_setup_of(sc).cables
     assert cab.EA[0] == 1e5 and cab.EA[1] == 3.11e6 and cab.damping[0] == 10.0
 
 

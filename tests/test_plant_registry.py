@@ -13,7 +13,7 @@ import pytest
 from cdpr_cli.errors import ScenarioError, UnknownNameError
 from cdpr_cli.plant.registry import PAPER, RIGID_BODY, get_plant, plant_names
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.sim.runner import build_setup, run_scenario
+from cdpr_cli.sim.runner import build_setup_of, run_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -26,11 +26,11 @@ def test_registry_names_and_codes() -> None:
 
 
 def test_setup_carries_plant_and_controller_models(case1_path: Path) -> None:
-    setup, _, _ = build_setup(load_scenario(case1_path).model)
+    setup = build_setup_of(load_scenario(case1_path).model)
     assert setup.plant.model == PAPER and setup.controller_plant.model == PAPER
-    setup, _, _ = build_setup(load_scenario(case1_path, ["simulation.model=rigid_body"]).model)
+    setup = build_setup_of(load_scenario(case1_path, ["simulation.model=rigid_body"]).model)
     assert setup.plant.model == RIGID_BODY and setup.controller_plant.model == RIGID_BODY
-    setup, _, _ = build_setup(load_scenario(
+    setup = build_setup_of(load_scenario(
         case1_path, ["simulation.model=rigid_body", "controller.model=paper"]).model)
     assert setup.plant.model == RIGID_BODY and setup.controller_plant.model == PAPER
 

@@ -9,6 +9,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from cdpr_cli.model.geometry import rotation_matrix
+from cdpr_cli.plant.base import Plant, make_rk4_work
 from cdpr_cli.plant.elastic import ideal_cables
 from cdpr_cli.plant.mujoco_oracle import MujocoRobot, euler_rate_matrix, replay
 from cdpr_cli.plant.registry import PAPER, RIGID_BODY
@@ -22,7 +23,6 @@ from cdpr_cli.plant.rigid_body import (
 )
 from cdpr_cli.plant.step import plant_step
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.plant.base import Plant, make_rk4_work
 from cdpr_cli.sim.runner import robot_arrays, simulate_in_memory
 
 pytest.importorskip("mujoco")

@@ -153,13 +153,13 @@ def test_fk_uses_the_controllers_geometry(case1_path: Path) -> None:
     off by about the anchor error, and equals an offline FK of the recorded lengths with
     the believed geometry."""
     from cdpr_cli.model.kinematics import forward_kinematics
-    from cdpr_cli.sim.runner import build_setup
+    from cdpr_cli.sim.runner import build_setup_of
 
     over = [SHORT, "sensing={type: encoders, resolution: 0, velocity_cutoff: null}",
             "controller.model_error={anchor_std: 1.0e-3}"]
     model = load_scenario(case1_path, over).model
     _, arr = simulate_in_memory(model)
-    belief = build_setup(model)[0].controller_plant
+    belief = build_setup_of(model).controller_plant
     off = np.abs(arr["measured_pose"][:, :3] - arr["pose"][:, :3]).max()
     assert 1e-5 < off < 1e-2
     for k in (0, 700, 1500, 2000):

@@ -73,8 +73,8 @@ def reference_tension(method: str, options: dict[str, Any], lo: FloatArray,
 
 
 @numba.njit(cache=True)
-def _batch_kernel(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
-                  ref: FloatArray, tension: FloatArray, status: IntArray,
+def _batch_kernel(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: FloatArray,
+                  hi: FloatArray, ref: FloatArray, tension: FloatArray, status: IntArray,
                   solve_time: FloatArray, wk: BvlsWork, max_iter: int,
                   params: FloatArray) -> None:
     buf = np.zeros(2, np.int64)

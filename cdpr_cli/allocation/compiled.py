@@ -108,10 +108,10 @@ def allocate_with(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: Floa
 
     ``kernel`` is a registry entry's compiled kernel, called as
     ``kernel(user, W, U, lo, hi, ref, out, wk, max_iter, params) -> status`` (``user``:
-    the plugin's function, or :data:`cdpr_cli.registry.NO_USER`). ``W`` (n, m) is the wrench matrix, ``U``
-    (n,) the wanted wrench (N, N m), ``lo``/``hi``/``ref`` (m,) the bounds and reference
-    tension (N; zeros for pinv). The tension-rate limit ``params[P_RATE]`` narrows the
-    bounds around the previous answer. Returns status bits.
+    the plugin's function, or :data:`cdpr_cli.registry.NO_USER`). ``W`` (n, m) is the
+    wrench matrix, ``U`` (n,) the wanted wrench (N, N m), ``lo``/``hi``/``ref`` (m,) the
+    bounds and reference tension (N; zeros for pinv). The tension-rate limit
+    ``params[P_RATE]`` narrows the bounds around the previous answer. Returns status bits.
     """
     rate = params[P_RATE]
     if rate < np.inf:

@@ -21,10 +21,11 @@ from cdpr_cli.allocation.options import (
     NullspaceOptions,
     OptimallySafeOptions,
     PinvOptions,
+    PluginOptions,
     PolygonOptions,
     PunctureOptions,
-    PluginOptions,
     QpOptions,
+    _Options,
 )
 from cdpr_cli.registry import Entry, Registry
 
@@ -58,6 +59,7 @@ class AllocatorSpec(Entry):
         Whether its reference tension is always zero (pinv: the minimum-norm answer).
     """
 
+    options: type[_Options] = PluginOptions
     enforces_bounds: bool = False
     python: str = ""
     optimal: str | None = None

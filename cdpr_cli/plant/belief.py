@@ -17,10 +17,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-
 if TYPE_CHECKING:
-    from cdpr_cli.scenario.models import Scenario
     from cdpr_cli.plant.base import Plant
+    from cdpr_cli.scenario.models import Scenario
 
 ANCHOR_STREAM = 9001  # spawn key of the anchor-error stream (far from the loop's 0, 1, 2)
 

@@ -15,9 +15,9 @@ import numpy as np
 from cdpr_cli.errors import Issue, ScenarioError
 
 if TYPE_CHECKING:
+    from cdpr_cli.plant.base import Plant
     from cdpr_cli.plant.elastic import Cables
     from cdpr_cli.scenario.models import Scenario
-    from cdpr_cli.plant.base import Plant
 
 SUBSTEP_RULE = 0.5
 """Largest ``h * w_max`` allowed, h the RK4 step (s), w_max the fastest cable/winch mode
@@ -53,7 +53,6 @@ def build_cables(scenario: Scenario, plant: Plant, method: str,
         ideal_cables,
         rest_lengths,
     )
-
     from cdpr_cli.plant.registry import ELASTIC, get_cable_model
 
     robot = scenario.robot

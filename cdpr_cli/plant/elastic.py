@@ -44,7 +44,8 @@ from numpy.typing import NDArray
 
 from cdpr_cli.model.dynamics import acceleration_into
 from cdpr_cli.model.geometry import cable_lengths_into, wrench_matrix_into
-from cdpr_cli.plant.registry import ELASTIC, IDEAL, RIGID_BODY
+from cdpr_cli.plant.base import Plant, Rk4Work
+from cdpr_cli.plant.registry import IDEAL, RIGID_BODY
 from cdpr_cli.plant.rigid_body import (
     angular_velocity_into,
     euler_from_rotation_into,
@@ -54,7 +55,6 @@ from cdpr_cli.plant.rigid_body import (
     rhs_given_w,
     rotation_from_quaternion_into,
 )
-from cdpr_cli.plant.base import Plant, Rk4Work
 
 FloatArray = NDArray[np.float64]
 

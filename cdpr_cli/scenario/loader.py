@@ -395,7 +395,7 @@ def _known_keys() -> list[str]:
             names.update(obj.model_fields)
     from cdpr_cli.allocation.registry import ALLOCATORS
 
-    for spec in ALLOCATORS.values():
+    for spec in ALLOCATORS.entries:
         names.update(spec.options.model_fields)
     return sorted(names)
 

@@ -104,8 +104,8 @@ def _allocator_schema() -> dict[str, Any]:
     from cdpr_cli.allocation.registry import ALLOCATORS
 
     branches = []
-    for name in sorted(ALLOCATORS):
-        options = ALLOCATORS[name].options
+    for spec in sorted(ALLOCATORS.entries, key=lambda e: e.name):
+        name, options = spec.name, spec.options
         schema = options.model_json_schema()
         props = {"method": {"const": name, "description": f"allocator {name!r}"},
                  **schema.get("properties", {})}

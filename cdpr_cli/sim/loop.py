@@ -23,6 +23,7 @@ from cdpr_cli.model.geometry import cable_wrench_into
 from cdpr_cli.plant.base import Plant, Rk4Work
 from cdpr_cli.plant.disturbance import disturbance_into
 from cdpr_cli.plant.elastic import Cables
+from cdpr_cli.sensing.kernels import SensingSetup, SensingWork
 from cdpr_cli.sim.divergence import (
     LEFT_FRAME,
     NON_FINITE,
@@ -32,7 +33,6 @@ from cdpr_cli.sim.divergence import (
     POSITION_ERROR,
     SINGULARITY,
 )
-from cdpr_cli.sensing.kernels import SensingSetup, SensingWork
 from cdpr_cli.trajectory import evaluate_into
 
 FloatArray = NDArray[np.float64]

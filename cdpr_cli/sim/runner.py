@@ -138,6 +138,11 @@ def build_setup(plan: RunPlan) -> Setup:
     )
 
 
+def build_setup_of(scenario: Scenario, allocator: str | None = None) -> Setup:
+    """The kernel inputs of ``scenario`` (its run plan built on the way)."""
+    return build_setup(build_plan(scenario, allocator))
+
+
 class SolveTimeQuantiles:
     """Median and p99 of the solve times in O(1) memory: a histogram of log-spaced bins.
 
@@ -279,11 +284,11 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
     ``interrupted``; the samples computed so far are kept.
     """
     from cdpr_cli.allocation.bvls import make_bvls_work
-    from cdpr_cli.plant.disturbance import n_random_terms
-    from cdpr_cli.sim.divergence import describe
     from cdpr_cli.plant.base import make_rk4_work
-    from cdpr_cli.sim.loop import Noise, Scratch, make_chunk, run_chunk
+    from cdpr_cli.plant.disturbance import n_random_terms
     from cdpr_cli.sensing.kernels import length_noise_stream, make_sensing_work
+    from cdpr_cli.sim.divergence import describe
+    from cdpr_cli.sim.loop import Noise, Scratch, make_chunk, run_chunk
 
     plan = build_plan(scenario, allocator)
     setup = build_setup(plan)
