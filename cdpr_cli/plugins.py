@@ -52,6 +52,8 @@ class Plugin:
         The distribution that installed it.
     obj : object
         The loaded (compiled) function.
+    ref : str
+        Its ``"module:attribute"``.
     summary : str
         The first line of its docstring.
     """
@@ -59,6 +61,7 @@ class Plugin:
     name: str
     package: str
     obj: Any
+    ref: str
     summary: str
 
 
@@ -83,7 +86,8 @@ def discover(group: str) -> list[Plugin]:
             raise PluginError(ep.name, package, f"{ep.value} is not a numba.njit-compiled "
                               "function (decorate it with @numba.njit)")
         doc = (obj.py_func.__doc__ or "").strip().splitlines()
-        found.append(Plugin(ep.name, package, obj, doc[0] if doc else f"plugin from {package}"))
+        found.append(Plugin(ep.name, package, obj, ep.value,
+                            doc[0] if doc else f"plugin from {package}"))
     return found
 
 

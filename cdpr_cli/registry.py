@@ -22,10 +22,6 @@ from typing import Any, Generic, TypeVar
 
 from cdpr_cli.errors import UnknownNameError
 
-NO_USER = 0
-"""The ``user`` argument of a built-in's kernel (only plugin kernels read it)."""
-
-
 def resolve(ref: str) -> Any:
     """The object named by ``"package.module:attribute"``."""
     module, _, attr = ref.partition(":")
@@ -55,6 +51,8 @@ class Entry:
     user : object
         A plugin's compiled function, handed to the family's plugin kernel (``None`` for
         built-ins).
+    user_ref : str
+        Its ``"module:attribute"`` (empty for built-ins).
     """
 
     name: str
@@ -64,11 +62,7 @@ class Entry:
     options: type | None = None
     plugin: str | None = None
     user: Any = None
-
-    @property
-    def user_arg(self) -> Any:
-        """The ``user`` argument of the kernel: the plugin's function, else :data:`NO_USER`."""
-        return NO_USER if self.user is None else self.user
+    user_ref: str = ""
 
     def load_kernel(self) -> Any:
         """The compiled kernel (imports its module)."""

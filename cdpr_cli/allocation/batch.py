@@ -72,11 +72,13 @@ def reference_tension(method: str, options: dict[str, Any], lo: FloatArray,
     return per_cable(ref, lo.shape[0], "reference")
 
 
-@numba.njit(cache=True)
-def _batch_kernel(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: FloatArray,
-                  hi: FloatArray, ref: FloatArray, tension: FloatArray, status: IntArray,
-                  solve_time: FloatArray, wk: BvlsWork, max_iter: int,
-                  params: FloatArray) -> None:
+@numba.njit(cache=True, inline="always")
+def batch_loop(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: FloatArray,
+               hi: FloatArray, ref: FloatArray, tension: FloatArray, status: IntArray,
+               solve_time: FloatArray, wk: BvlsWork, max_iter: int,
+               params: FloatArray) -> None:
+    """The body of a configuration's ``allocate_batch`` (:mod:`cdpr_cli.compose`): the K
+    problems ``W[k]``, ``U[k]`` one after the other, each timed (s)."""
     buf = np.zeros(2, np.int64)
     for k in range(W.shape[0]):
         t0 = monotonic_ns(buf)
@@ -136,8 +138,11 @@ def allocate_batch(method: str, W: ArrayLike, U: ArrayLike, tension_min: ArrayLi
     solve_time = np.zeros(K)
     max_iter = int(getattr(opts, "max_iter", 100))
     if spec.compiled:
-        _batch_kernel(spec.load_kernel(), spec.user_arg, W, U, lo, hi, ref, tension, status,
-                      solve_time, make_bvls_work(m), max_iter, allocator_params(values, dt))
+        from cdpr_cli.compose import Binding, module_for
+
+        compiled = module_for(Binding(spec.kernel, spec.user_ref))
+        compiled.allocate_batch(W, U, lo, hi, ref, tension, status, solve_time,
+                                make_bvls_work(m), max_iter, allocator_params(values, dt))
     else:
         from time import perf_counter_ns
 

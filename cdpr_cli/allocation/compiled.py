@@ -100,7 +100,7 @@ def remember(out: FloatArray, wk: BvlsWork) -> None:
     aux[FLAG, 0] = 1.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def allocate_with(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: FloatArray,
                   hi: FloatArray, ref: FloatArray, out: FloatArray, wk: BvlsWork,
                   max_iter: int, params: FloatArray) -> int:
@@ -108,7 +108,7 @@ def allocate_with(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: Floa
 
     ``kernel`` is a registry entry's compiled kernel, called as
     ``kernel(user, W, U, lo, hi, ref, out, wk, max_iter, params) -> status`` (``user``:
-    the plugin's function, or :data:`cdpr_cli.registry.NO_USER`). ``W`` (n, m) is the
+    the plugin's function, or ``0``). ``W`` (n, m) is the
     wrench matrix, ``U`` (n,) the wanted wrench (N, N m), ``lo``/``hi``/``ref`` (m,) the
     bounds and reference tension (N; zeros for pinv). The tension-rate limit
     ``params[P_RATE]`` narrows the bounds around the previous answer. Returns status bits.

@@ -84,7 +84,8 @@ _A = "cdpr_cli.allocation."
 
 def _plugin_allocator(plugin: Any) -> AllocatorSpec:
     return AllocatorSpec(plugin.name, plugin.summary, kernel=_A + "compiled:plugin_kernel",
-                         options=PluginOptions, plugin=plugin.package, user=plugin.obj)
+                         options=PluginOptions, plugin=plugin.package, user=plugin.obj,
+                         user_ref=plugin.ref)
 
 
 ALLOCATORS: Registry[AllocatorSpec] = Registry("allocator", [

@@ -34,7 +34,8 @@ _C = "cdpr_cli.controllers."
 
 def _plugin_controller(plugin: Any) -> ControllerSpec:
     return ControllerSpec(plugin.name, plugin.summary, kernel=_C + "plugin:kernel",
-                          setup=_C + "plugin:setup", plugin=plugin.package, user=plugin.obj)
+                          setup=_C + "plugin:setup", plugin=plugin.package, user=plugin.obj,
+                          user_ref=plugin.ref)
 
 
 CONTROLLERS: Registry[ControllerSpec] = Registry("controller", [

@@ -1,10 +1,13 @@
-"""The compiled closed loop: measure, SMC, allocate, clip, integrate; one chunk per call.
+"""The compiled closed loop: measure, control, allocate, clip, integrate; one chunk per call.
 
 Sample k holds the true state at ``t_k = k dt``, the reference at ``t_k``, the
 control computed at ``t_k`` and the tension applied over ``[t_k, t_k+1)``. The
 loop is split into :func:`control_step` (everything before allocation) and
 :func:`apply_step` (everything after) so that a Python-level allocator (``qp``)
-runs the very same code around its call.
+runs the very same code around its call. The family kernels (controller, sensing,
+allocator, plant step, cable recording) are arguments of these inlined functions; each
+configuration's entry points, with the kernels bound, are written by
+:mod:`cdpr_cli.sim.compose`.
 """
 
 from __future__ import annotations
@@ -126,20 +129,6 @@ class Scratch(NamedTuple):
     sense: SensingWork
 
 
-class Kernels(NamedTuple):
-    """The compiled family kernels of one configuration, passed to :func:`run_chunk` as
-    arguments so that numba compiles (and caches) one loop per combination and no other
-    member of any family (:mod:`cdpr_cli.sim.plan`)."""
-
-    allocate: Any  # allocator kernel, cdpr_cli.allocation.compiled.allocate_with
-    allocate_user: Any  # a plugin allocator's function, or NO_USER
-    control: Any  # controller kernel, cdpr_cli.controllers
-    control_user: Any
-    sense: Any  # sensing kernel, cdpr_cli.sensing.kernels
-    step: Any  # plant step: dynamics model or cable model, cdpr_cli.plant.registry
-    record: Any  # the cable model's recording of a sample
-
-
 @numba.njit(cache=True, inline="always")
 def control_step(setup: Setup, i: int, t: float, X: FloatArray, V: FloatArray, noise: Noise,
                  out: Chunk, scr: Scratch, control: Any, control_user: Any,
@@ -224,19 +213,19 @@ def apply_step(setup: Setup, i: int, X: FloatArray, V: FloatArray, out: Chunk,
     return OK
 
 
-@numba.njit(cache=True)
-def run_chunk(setup: Setup, k0: int, n: int, n_total: int, X: FloatArray, V: FloatArray,
-              noise: Noise, out: Chunk, scr: Scratch, budget_ns: int,
-              kernels: Kernels) -> tuple[int, int]:
+@numba.njit(cache=True, inline="always")
+def chunk_loop(setup: Setup, k0: int, n: int, n_total: int, X: FloatArray, V: FloatArray,
+               noise: Noise, out: Chunk, scr: Scratch, budget_ns: int, allocate: Any,
+               allocate_user: Any, control: Any, control_user: Any, sense: Any, step: Any,
+               record: Any) -> tuple[int, int]:
     """Simulate samples ``k0 .. k0+n-1`` of ``n_total`` with a compiled allocator.
 
-    ``X`` and ``V`` (6,) are the state at ``t_k0`` on entry and at the next
-    sample on return. The chunk ends early once ``budget_ns`` of wall time have
-    passed, so that the caller sees interrupts within that time whatever a step
-    costs. ``kernels`` are the configuration's family kernels. Returns
-    ``(samples written, divergence code)``.
+    The body of each configuration's ``run_chunk`` (:mod:`cdpr_cli.sim.compose` writes
+    one per configuration, with the family kernels as its globals). ``X`` and ``V`` (6,)
+    are the state at ``t_k0`` on entry and at the next sample on return. The chunk ends
+    early once ``budget_ns`` of wall time have passed, so that the caller sees interrupts
+    within that time whatever a step costs. Returns ``(samples written, divergence code)``.
     """
-    allocate, allocate_user, control, control_user, sense, step, record = kernels
     start = monotonic_ns(scr.clock)
     for i in range(n):
         k = k0 + i

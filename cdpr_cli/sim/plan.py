@@ -17,8 +17,10 @@ from cdpr_cli.plant.registry import CableModelSpec, PlantSpec, get_cable_model, 
 from cdpr_cli.sensing.registry import SensingSpec, get_sensing
 
 if TYPE_CHECKING:
+    from types import ModuleType
+
+    from cdpr_cli.compose import Binding
     from cdpr_cli.scenario.models import Scenario
-    from cdpr_cli.sim.loop import Kernels
 
 
 @dataclass(frozen=True)
@@ -74,19 +76,21 @@ class RunPlan:
                 "cable_model": self.cable_model.name, "controller": self.controller.name,
                 "sensing": self.sensing.name}
 
-    def kernels(self) -> Kernels:
-        """The compiled family kernels of this configuration (imports numba)."""
-        from cdpr_cli.registry import resolve
-        from cdpr_cli.sim.loop import Kernels
+    def binding(self) -> Binding:
+        """The kernels of this configuration (:mod:`cdpr_cli.compose`)."""
+        from cdpr_cli.compose import Binding
 
-        step = (resolve(self.cable_model.step) if self.cable_model.step
-                else self.dynamics.load_kernel())
-        alloc = (self.allocator.load_kernel() if self.allocator.compiled
-                 else resolve("cdpr_cli.allocation.compiled:python_level_kernel"))
-        return Kernels(alloc,
-                       self.allocator.user_arg, self.controller.load_kernel(),
-                       self.controller.user_arg, self.sensing.load_kernel(), step,
-                       resolve(self.cable_model.record))
+        alloc = (self.allocator.kernel if self.allocator.compiled
+                 else "cdpr_cli.allocation.compiled:python_level_kernel")
+        return Binding(alloc, self.allocator.user_ref, self.controller.kernel,
+                       self.controller.user_ref, self.sensing.kernel,
+                       self.cable_model.step or self.dynamics.kernel, self.cable_model.record)
+
+    def compiled(self) -> ModuleType:
+        """The configuration's compiled loop: ``run_chunk``, ``control``, ``apply``."""
+        from cdpr_cli.compose import module_for
+
+        return module_for(self.binding())
 
 
 def build_plan(scenario: Scenario, allocator: str | None = None) -> RunPlan:

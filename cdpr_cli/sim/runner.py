@@ -26,7 +26,7 @@ from cdpr_cli.sim.plan import RunPlan, build_plan
 if TYPE_CHECKING:
     from cdpr_cli.scenario.loader import LoadedScenario
     from cdpr_cli.scenario.models import Scenario
-    from cdpr_cli.sim.loop import Chunk, Kernels, Setup
+    from cdpr_cli.sim.loop import Chunk, Setup
 
 FloatArray = NDArray[np.float64]
 Progress = Callable[[int, int], None]
@@ -288,12 +288,12 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
     from cdpr_cli.plant.disturbance import n_random_terms
     from cdpr_cli.sensing.kernels import length_noise_stream, make_sensing_work
     from cdpr_cli.sim.divergence import describe
-    from cdpr_cli.sim.loop import Noise, Scratch, make_chunk, run_chunk
+    from cdpr_cli.sim.loop import Noise, Scratch, make_chunk
 
     plan = build_plan(scenario, allocator)
     setup = build_setup(plan)
     method, options, spec = plan.method, plan.allocator_options, plan.allocator
-    kernels = plan.kernels()
+    compiled = plan.compiled()
     m = setup.tension_max.shape[0]
     total = plan.n_samples
     n_rand = n_random_terms(setup.disturbances)
@@ -323,7 +323,7 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
     startup = 0.0
     t0 = time.perf_counter()
     try:
-        run_chunk(setup, 0, 0, total, X, V, empty, out, scr, budget, kernels)  # compile or load
+        compiled.run_chunk(setup, 0, 0, total, X, V, empty, out, scr, budget)  # compile or load
         startup = time.perf_counter() - t0
         if progress is not None:
             progress(0, total)
@@ -349,12 +349,12 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
                           pending.velocity[used:], pending.lengths[used:])
             n = noise.pose.shape[0]
             if qp is None:
-                written, code = run_chunk(setup, done, n, total, X, V, noise, out, scr, budget,
-                                          kernels)
+                written, code = compiled.run_chunk(setup, done, n, total, X, V, noise, out, scr,
+                                                   budget)
                 interrupted = False
             else:
                 written, code, interrupted = _python_chunk(setup, done, n, total, X, V, noise,
-                                                           out, scr, qp, budget, kernels)
+                                                           out, scr, qp, budget, compiled)
             used += written
             metrics.update(out, written, setup.tension_min, setup.tension_max)
             sink.append(out, written, is_feasible(out.status[:written]))
@@ -382,28 +382,24 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
 
 
 def _python_chunk(setup: Setup, k0: int, n: int, total: int, X: FloatArray, V: FloatArray,
-                  noise: Any, out: Chunk, scr: Any, qp: Any, budget_ns: int, kernels: Kernels
+                  noise: Any, out: Chunk, scr: Any, qp: Any, budget_ns: int, compiled: Any
                   ) -> tuple[int, int, bool]:
     """The loop of :func:`~cdpr_cli.sim.loop.run_chunk` around a Python-level allocator.
 
     Returns ``(samples written, divergence code, interrupted)``: a KeyboardInterrupt
     ends the chunk after the last whole sample, so nothing computed is lost.
     """
-    from cdpr_cli.sim.loop import apply_step, control_step
-
     i = 0
     start = time.perf_counter_ns()
     try:
         for i in range(n):
             k = k0 + i
-            control_step(setup, i, k * setup.dt, X, V, noise, out, scr, kernels.control,
-                         kernels.control_user, kernels.sense)
+            compiled.control(setup, i, k * setup.dt, X, V, noise, out, scr)
             t0 = time.perf_counter_ns()
             out.status[i] = qp(scr.W, out.wrench[i], setup.tension_min, setup.tension_max,
                                setup.reference, out.tension_requested[i])
             out.solve_time[i] = (time.perf_counter_ns() - t0) * 1e-9
-            code = apply_step(setup, i, X, V, out, scr, k + 1 < total, kernels.step,
-                              kernels.record)
+            code = compiled.apply(setup, i, X, V, out, scr, k + 1 < total)
             if code != 0:
                 return i + 1, code, False
             if time.perf_counter_ns() - start > budget_ns:
