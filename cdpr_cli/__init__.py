@@ -22,7 +22,7 @@ from pathlib import Path as _Path
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__", "kernels_cached"]
+__all__ = ["__version__", "compile_times", "kernels_cached", "record_compile_time"]
 
 
 def _kernel_cache_dir() -> str:
@@ -54,3 +54,36 @@ def kernels_cached(*stems: str) -> bool:
     """
     root = _Path(_os.environ["NUMBA_CACHE_DIR"])
     return all(next(root.rglob(f"{stem}-*.nbi"), None) is not None for stem in stems)
+
+
+def _times_file() -> _Path:
+    return _Path(_os.environ["NUMBA_CACHE_DIR"]).parent / "compile-times.json"
+
+
+def compile_times() -> dict[str, float]:
+    """The last compile time (s) of each kind of kernel on this machine, by kind."""
+    import json
+
+    try:
+        data = json.loads(_times_file().read_text())
+    except (OSError, ValueError):
+        return {}
+    return {str(k): float(v) for k, v in data.items()
+            if isinstance(v, (int, float)) and v == v and 0 <= v < 1e6}
+
+
+def record_compile_time(kind: str, seconds: float) -> None:
+    """Remember that compiling ``kind`` took ``seconds`` here (best effort, atomic)."""
+    import json
+    import tempfile
+
+    times = {**compile_times(), kind: round(float(seconds), 1)}
+    path = _times_file()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+        with _os.fdopen(fd, "w") as fh:
+            json.dump(times, fh)
+        _os.replace(tmp, path)
+    except OSError:
+        pass  # an estimate is a courtesy; a read-only cache folder is not an error

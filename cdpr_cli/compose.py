@@ -137,11 +137,16 @@ def generated_dir() -> Path:
     return Path(tempfile.gettempdir())
 
 
+def module_name(binding: Binding) -> str:
+    """The name of the generated module of ``binding`` (cheap: imports nothing numeric)."""
+    digest = hashlib.sha256((_package_digest() + source(binding)).encode()).hexdigest()[:20]
+    return f"cdpr_generated_{digest}"
+
+
 def module_for(binding: Binding) -> ModuleType:
     """The generated module of ``binding``, written on first use and imported."""
     text = source(binding)
-    digest = hashlib.sha256((_package_digest() + text).encode()).hexdigest()[:20]
-    name = f"cdpr_generated_{digest}"
+    name = module_name(binding)
     if name in sys.modules:
         return sys.modules[name]
     path = generated_dir() / f"{name}.py"

@@ -19,7 +19,9 @@ Signatures (every argument a float64 NumPy array, C-contiguous; the function mus
   per DOF, one column per cable; N and N m per N of tension), ``U`` (n,) the wanted wrench
   (N, N m), ``lo``/``hi``/``ref`` (m,) the tension bounds and the reference tension (N);
   write the tensions (N) into ``out`` (m,) and return status bits of
-  :mod:`cdpr_cli.allocation.status` (0: the wrench is met; ``STATUS_INFEASIBLE`` else).
+  :mod:`cdpr_cli.allocation.status`: 0 when the wrench is met within the bounds,
+  ``STATUS_RESIDUAL`` (1) when it is missed, ``STATUS_OUT_OF_BOUNDS`` (4) when a tension
+  leaves ``[lo, hi]`` (the loop clips it), ``STATUS_SINGULAR`` (16) for a rank-deficient W.
 - controller ``f(pose, vel, ref_pose, ref_vel, ref_acc, params, a_out) -> None``: the
   measured pose (m, rad) and its rate, the reference and its first two derivatives, the
   scenario's ``controller.params`` (k,); write the commanded pose acceleration

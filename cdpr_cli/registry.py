@@ -22,6 +22,7 @@ from typing import Any, Generic, TypeVar
 
 from cdpr_cli.errors import UnknownNameError
 
+
 def resolve(ref: str) -> Any:
     """The object named by ``"package.module:attribute"``."""
     module, _, attr = ref.partition(":")

@@ -59,7 +59,8 @@ def test_diverged_run_exits_1_and_keeps_the_file(case1_path: Path, tmp_path: Pat
 
 def test_compile_notice_comes_before_compilation(case1_path: Path, tmp_path: Path) -> None:
     """With an empty kernel cache the notice is on stderr at once, while numba is still
-    compiling (the process is still busy seconds later), not after the fact."""
+    compiling (the process is still busy seconds later), not after the fact; it says what
+    compiles, and a line follows at least every 10 s while it does."""
     import os
     import time
 
@@ -73,9 +74,14 @@ def test_compile_notice_comes_before_compilation(case1_path: Path, tmp_path: Pat
         line = proc.stderr.readline()
         seen = time.monotonic()
         # the preflight's path-check kernels compile first, then the simulation's
-        assert line.startswith("compiling ") and ", first run only, about " in line, line
+        assert line.startswith("compiling the path-check kernels ("), line
+        assert "no earlier compile on this machine to go by" in line, line
         time.sleep(2.0)
         assert proc.poll() is None  # still compiling: the notice came first
+        lines = [proc.stderr.readline() for _ in range(2)]
+        assert any(x.startswith("still compiling ") or x.startswith("compiled ")
+                   for x in lines), lines
+        assert time.monotonic() - seen < 25.0
     finally:
         proc.kill()
         proc.wait()

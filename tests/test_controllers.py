@@ -24,8 +24,8 @@ def test_registry_names_codes_and_scenario_types() -> None:
     assert controller_names() == ["smc", "ctc", "none"]
     assert all(hasattr(get_controller(n).load_kernel(), "py_func") for n in controller_names())
     members = typing.get_args(typing.get_args(Controller)[0])
-    tags = {typing.get_args(m.model_fields["type"].annotation)[0] for m in members}
-    assert tags == set(controller_names())
+    tags = {typing.get_args(m)[1].tag for m in members}
+    assert tags == {*controller_names(), "plugin"}
     with pytest.raises(UnknownNameError, match="available: ctc, none, smc"):
         get_controller("pid")
 

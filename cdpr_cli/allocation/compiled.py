@@ -54,7 +54,8 @@ def python_level_kernel(user: Any, W: FloatArray, U: FloatArray, lo: FloatArray,
     return 0
 
 
-@numba.njit(cache=True)
+# inlined: a function called with a plugin (a dispatcher) as argument cannot be cached
+@numba.njit(cache=True, inline="always")
 def plugin_kernel(user: Any, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                   ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
                   params: FloatArray) -> int:

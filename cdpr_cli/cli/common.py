@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import re
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterator
@@ -259,27 +260,33 @@ def progress_bar(total: float, description: str, enabled: bool = True) -> Any:
 
 
 class CompileNotice:
-    """Tell the user, before it starts, that numba is about to compile kernels.
+    """Tell the user, before it starts, that numba is about to compile, and keep telling.
 
-    ``start()`` prints "compiling <what>, first run only, about N s" on stderr (with a
-    spinner when stderr is a terminal) if the kernels named by ``stems`` are not in the
-    cache; ``done()`` stops the spinner and says how long it took. Both are no-ops when
-    the kernels are cached, so a warm start prints nothing.
+    ``start()`` says on stderr what is compiling (``what``) and how long it took the last
+    time on this machine (read from :func:`cdpr_cli.compile_times`), or that there is no
+    earlier compile to go by, if the kernels named by ``stems`` are not in the cache; then
+    a line follows every :data:`TICK_S` seconds until ``done()``, which says how long it
+    took and records it. Both are no-ops when the kernels are cached, so a warm start
+    prints nothing.
     """
 
-    def __init__(self, stems: tuple[str, ...], what: str = "simulation kernels",
-                 seconds: int = 20) -> None:
-        self.stems, self.what, self.seconds = stems, what, seconds
+    def __init__(self, stems: tuple[str, ...], what: str, key: str) -> None:
+        self.stems, self.what, self.key = stems, what, key
         self.t0: float | None = None
+        self.stop: threading.Event | None = None
         self.status: Any = None
 
     def start(self) -> None:
-        from cdpr_cli import kernels_cached
+        from cdpr_cli import compile_times, kernels_cached
 
         if kernels_cached(*self.stems):
             return
         self.t0 = time.perf_counter()
-        text = f"compiling {self.what}, first run only, about {self.seconds} s"
+        last = compile_times().get(self.key)
+        guess = (f"the last compile of {self.key} on this machine took {last:.0f} s"
+                 if last is not None else "no earlier compile on this machine to go by")
+        text = f"compiling {self.what} ({guess})"
+        self.stop = threading.Event()
         if sys.stderr.isatty():
             from rich.console import Console
 
@@ -287,16 +294,34 @@ class CompileNotice:
             self.status.start()
         else:
             err(text + " ...")
+        threading.Thread(target=self._tick, args=(self.stop, self.t0), daemon=True).start()
+
+    def _tick(self, stop: threading.Event, t0: float) -> None:
+        while not stop.wait(TICK_S):
+            line = f"still compiling {self.what}: {time.perf_counter() - t0:.0f} s"
+            if self.status is not None:
+                self.status.update(line)
+            else:
+                err(line)
 
     def done(self) -> None:
         if self.t0 is None:
             return
+        from cdpr_cli import record_compile_time
+
+        if self.stop is not None:
+            self.stop.set()
         if self.status is not None:
             self.status.stop()
             self.status = None
-        err(f"compiled the {self.what} in {time.perf_counter() - self.t0:.1f} s "
-            "(cached for the next runs)")
+        took = time.perf_counter() - self.t0
+        record_compile_time(self.key, took)
+        err(f"compiled {self.what} in {took:.1f} s (cached for the next runs)")
         self.t0 = None
+
+
+TICK_S = 10.0
+"""Seconds between the lines that say a compile is still going."""
 
 
 PREFLIGHT_KERNELS = ("margin.margin_one",)
@@ -308,7 +333,7 @@ def warn_preflight(loaded: Any) -> list[Any]:
     """Print the preflight warnings of a loaded scenario on stderr; return them."""
     from cdpr_cli.scenario.preflight import preflight
 
-    notice = CompileNotice(PREFLIGHT_KERNELS, "path-check kernels")
+    notice = CompileNotice(PREFLIGHT_KERNELS, "the path-check kernels", "the path check")
     notice.start()
     try:
         found = preflight(loaded)
@@ -344,14 +369,7 @@ def report_run_end(summary: Any) -> int:
     return EXIT_OK
 
 
-RUN_KERNELS = ("loop.run_chunk",)
 """Kernels whose absence from the cache means a run starts by compiling."""
-
-RUN_COMPILE_SECONDS = 70
-"""Cold compilation of the simulation kernels: 65 s measured on the idle 2-core development
-machine (97 s when shared with other jobs); said in the notice so that nobody thinks it
-hung."""
-
 
 class RunProgress:
     """Progress callback of a run: ends the compile notice when the kernels are ready,
@@ -384,6 +402,12 @@ class RunProgress:
             self.bar.stop()
 
 
-def simulation_notice(what: str = "simulation kernels") -> CompileNotice:
-    """The compile notice of the closed-loop kernels (not started)."""
-    return CompileNotice(RUN_KERNELS, what, RUN_COMPILE_SECONDS)
+def simulation_notice(loaded: Any, allocator: str | None = None) -> CompileNotice:
+    """The compile notice of the closed loop of a scenario's configuration (not started)."""
+    from cdpr_cli.compose import module_name
+    from cdpr_cli.sim.plan import build_plan
+
+    plan = build_plan(loaded.model, allocator)
+    return CompileNotice((f"{module_name(plan.binding())}.run_chunk",),
+                         f"the closed loop for {plan.configuration}, once per configuration",
+                         "a closed loop")

@@ -100,7 +100,7 @@ def _run_allocators(scenario: Path, names: list[str], overrides: list[str],
             label = f"[{i}/{len(names)}] {loaded.model.name} with {name}"
             if not quiet:
                 err(f"running {label} ...")
-            notice = simulation_notice()
+            notice = simulation_notice(loaded, name)
             progress = RunProgress(label, enabled=not quiet and sys.stderr.isatty(),
                                    notice=notice)
             notice.start()

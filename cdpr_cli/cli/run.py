@@ -74,7 +74,7 @@ def command(
         from cdpr_cli.report.tables import ComparisonTable
         from cdpr_cli.sim.runner import COMPLETE, run_scenario
 
-        notice = simulation_notice()
+        notice = simulation_notice(loaded, allocator)
         progress = RunProgress(loaded.model.name, enabled=not quiet, notice=notice)
         notice.start()
         try:

@@ -25,7 +25,6 @@ from cdpr_cli.cli.common import (
     err,
     fail,
     reported_errors,
-    simulation_notice,
 )
 
 
@@ -209,16 +208,15 @@ def run_command(
                  else f"{n_jobs} local processes")
         err(f"sweep {spec.name}: {len(p.cases)} cases on {where} -> {out_dir} (store: "
             f"{spec.store}, about {p.disk_bytes / 1e6:.3g} MB)")
-        notice = simulation_notice("simulation kernels (each worker loads them)")
-        notice.start()
-        progress = _Progress(not quiet, notice)
+        # the workers compile or load their configurations' loops; the progress lines
+        # (at least every 10 s) say the sweep is alive meanwhile
+        progress = _Progress(not quiet, None)
         previous = signal.signal(signal.SIGTERM, _sigterm)
         try:
             outcome = execute(p, out_dir, jobs=n_jobs, dask=dask, resume=resume,
                               overwrite=overwrite, on_progress=progress)
         finally:
             signal.signal(signal.SIGTERM, previous)
-            notice.done()
             progress.close()
         err(f"{outcome.done}/{outcome.total} cases done ({outcome.resumed} from before), "
             f"{outcome.failed} failed, in {_duration(outcome.wall_s)}; summary: "

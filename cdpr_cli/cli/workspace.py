@@ -172,7 +172,7 @@ WORKSPACE_KERNELS = ("margin.margin_one",)
 
 def _compute_with_progress(compute_map: Any, robot: Any, grid: Any, settings: Any, half: Any,
                            jobs: int, n_poses: int) -> Any:
-    notice = CompileNotice(WORKSPACE_KERNELS, "workspace kernels")
+    notice = CompileNotice(WORKSPACE_KERNELS, "the workspace kernels", "the workspace")
     bar = progress_bar(n_poses, "workspace",
                        enabled=n_poses >= PROGRESS_MIN_POSES and sys.stderr.isatty())
     kwargs = {"criterion": settings.criterion, "half_widths": half, "jobs": jobs}

@@ -51,6 +51,7 @@ __all__ = [
     "NoController",
     "Noise",
     "Platform",
+    "PluginController",
     "Problem",
     "Pulley",
     "RandomDisturbance",
@@ -784,9 +785,50 @@ class NoController(_Model):
     model_error: ModelError | None = None
 
 
-Controller = Annotated[SmcController | CtcController | NoController,
-                       Field(discriminator="type")]
-"""The controller, chosen by its ``type`` (:mod:`cdpr_cli.controllers.registry`)."""
+def _plugin_controller(name: str) -> str:
+    from cdpr_cli.controllers.registry import get_controller
+
+    try:
+        get_controller(name)
+    except UnknownNameError as exc:
+        raise PydanticCustomError("unknown_controller", "{msg}", {"msg": str(exc)}) from None
+    return name
+
+
+class PluginController(_Model):
+    """A controller installed by a plugin (entry-point group ``cdpr.controllers``,
+    :mod:`cdpr_cli.plugins`).
+
+    Attributes
+    ----------
+    type : str
+        The plugin's entry-point name.
+    params : list of float
+        Handed to the plugin's function as ``params`` (its units are the plugin's).
+    model, model_error
+        As for :class:`SmcController`: the model and parameters U is computed with.
+    """
+
+    type: Annotated[str, AfterValidator(_plugin_controller)]
+    params: list[FiniteFloat] = Field(default_factory=list, max_length=1000)
+    model: Annotated[str, AfterValidator(_plant_model)] | None = None
+    model_error: ModelError | None = None
+
+
+def _controller_tag(value: Any) -> str:
+    from cdpr_cli.controllers.registry import CONTROLLERS
+
+    kind = value.get("type") if isinstance(value, dict) else getattr(value, "type", None)
+    return kind if kind in CONTROLLERS.builtins() else "plugin"
+
+
+Controller = Annotated[
+    Annotated[SmcController, Tag("smc")] | Annotated[CtcController, Tag("ctc")]
+    | Annotated[NoController, Tag("none")] | Annotated[PluginController, Tag("plugin")],
+    Discriminator(_controller_tag),
+]
+"""The controller, chosen by its ``type`` (:mod:`cdpr_cli.controllers.registry`); a type
+that is not built in must name an installed plugin."""
 
 
 class AllocatorConfig(_Model):

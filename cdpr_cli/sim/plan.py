@@ -89,8 +89,23 @@ class RunPlan:
     def compiled(self) -> ModuleType:
         """The configuration's compiled loop: ``run_chunk``, ``control``, ``apply``."""
         from cdpr_cli.compose import module_for
+        from cdpr_cli.plugins import check_allocator, check_controller
 
+        if self.allocator.plugin:
+            check_allocator(self.allocator, len(self.scenario.robot.cables))
+        if self.controller.plugin:
+            check_controller(self.controller, getattr(self.scenario.controller, "params", ()))
         return module_for(self.binding())
+
+    def blame(self, exc: Exception) -> Exception:
+        """``exc`` as a PluginError when a plugin of this run may have raised it."""
+        from cdpr_cli.errors import CdprError, PluginError
+
+        for spec in (self.allocator, self.controller):
+            if spec.plugin and not isinstance(exc, CdprError):
+                return PluginError(spec.name, spec.plugin,
+                                   f"raised during the run: {type(exc).__name__}: {exc}")
+        return exc
 
 
 def build_plan(scenario: Scenario, allocator: str | None = None) -> RunPlan:

@@ -308,8 +308,11 @@ def simulate_reference(scenario: Scenario, allocator: str | None = None) -> dict
     ref = reference_tension(method, options, lo, hi)  # option resolution, not numerics
     solver = str(options.get("solver", "daqp"))
 
+    from cdpr_cli.scenario.models import SmcController
+
     ctrl = scenario.controller
-    if ctrl.type != "smc" or (scenario.sensing is not None and scenario.sensing.type != "state"):
+    if not isinstance(ctrl, SmcController) or (scenario.sensing is not None
+                                               and scenario.sensing.type != "state"):
         from cdpr_cli.errors import CdprError
 
         raise CdprError("the reference loop implements SMC with state sensing only")

@@ -373,7 +373,7 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
     except KeyboardInterrupt:
         status = INTERRUPTED
     except Exception as exc:  # saved as interrupted, then re-raised by the caller
-        status, error = INTERRUPTED, exc
+        status, error = INTERRUPTED, plan.blame(exc)
     finally:
         if interrupts is not None:
             interrupts.deferred = False
