@@ -73,8 +73,9 @@ def random_problems(robot: dict[str, Any], K: int, seed: int) -> tuple[np.ndarra
 def case2_problems() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(W, U) of every step of the case 2 closed loop run with bvls, and its bounds."""
     from cdpr_cli.model.geometry import wrench_matrices
+    from cdpr_cli.model.robot import robot_arrays
     from cdpr_cli.scenario.loader import load_scenario
-    from cdpr_cli.sim.runner import robot_arrays, simulate_in_memory
+    from cdpr_cli.sim.runner import simulate_in_memory
 
     scenario = load_scenario(ROOT / "scenarios" / "case2.yaml").model
     robot = robot_arrays(scenario)
@@ -118,8 +119,8 @@ def main(argv: list[str] | None = None) -> int:
     from scipy.optimize import lsq_linear
 
     from cdpr_cli.allocation import allocate_batch, allocator_names, get_allocator
+    from cdpr_cli.model.robot import robot_arrays
     from cdpr_cli.scenario.loader import load_scenario
-    from cdpr_cli.sim.runner import robot_arrays
 
     K = 2000 if args.quick else 10000
     K_py = 200 if args.quick else 1000

@@ -235,8 +235,8 @@ def make_problems(K: int, seed: int = 2024) -> dict[str, Any]:
     import qpsolvers
 
     from cdpr_cli.model.geometry import wrench_matrices
+    from cdpr_cli.model.robot import robot_arrays
     from cdpr_cli.scenario.loader import load_scenario
-    from cdpr_cli.sim.runner import robot_arrays
 
     robot = robot_arrays(load_scenario(CASE1).model)
     lo, hi = robot["tension_min"], robot["tension_max"]

@@ -77,8 +77,8 @@ def bench_fk(quick: bool) -> dict[str, Any]:
     from scipy.optimize import least_squares
 
     from cdpr_cli.model.kinematics import inverse_kinematics
+    from cdpr_cli.model.robot import robot_arrays
     from cdpr_cli.scenario.loader import load_scenario
-    from cdpr_cli.sim.runner import robot_arrays
     from cdpr_cli.trajectory import Trajectory
 
     sc = load_scenario(CASE1).model

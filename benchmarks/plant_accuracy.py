@@ -31,13 +31,14 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from cdpr_cli.model.robot import robot_arrays  # noqa: E402
 from cdpr_cli.plant.base import Plant, make_rk4_work  # noqa: E402
 from cdpr_cli.plant.elastic import ideal_cables  # noqa: E402
 from cdpr_cli.plant.mujoco_oracle import MujocoRobot, replay  # noqa: E402
 from cdpr_cli.plant.registry import PAPER, RIGID_BODY  # noqa: E402
 from cdpr_cli.plant.step import plant_step  # noqa: E402
 from cdpr_cli.scenario.loader import load_scenario  # noqa: E402
-from cdpr_cli.sim.runner import robot_arrays, simulate_in_memory  # noqa: E402
+from cdpr_cli.sim.runner import simulate_in_memory  # noqa: E402
 
 AMPLITUDES = (0.01, 0.03, 0.1, 0.2, 0.3, 0.5)
 

@@ -19,8 +19,8 @@ import numpy as np
 
 from cdpr_cli.model.geometry import cable_lengths
 from cdpr_cli.model.kinematics import FK_STATUS_NAMES, forward_kinematics_batch
+from cdpr_cli.model.robot import robot_arrays
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.sim.runner import robot_arrays
 
 ROOT = Path(__file__).resolve().parents[1]
 

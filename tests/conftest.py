@@ -24,8 +24,8 @@ def case2_path() -> Path:
 @pytest.fixture(scope="session")
 def robot() -> dict[str, np.ndarray]:
     """Base points (world, m) and platform points (platform frame, m) of case 1."""
+    from cdpr_cli.model.robot import robot_arrays
     from cdpr_cli.scenario.loader import load_scenario
-    from cdpr_cli.sim.runner import robot_arrays
 
     return robot_arrays(load_scenario(SCENARIOS / "case1.yaml").model)
 
@@ -33,7 +33,7 @@ def robot() -> dict[str, np.ndarray]:
 @pytest.fixture(scope="session")
 def cogiro() -> dict[str, np.ndarray]:
     """The CoGiRo preset (scenarios/cogiro.yaml) as arrays, like ``robot``."""
+    from cdpr_cli.model.robot import robot_arrays
     from cdpr_cli.scenario.loader import load_scenario
-    from cdpr_cli.sim.runner import robot_arrays
 
     return robot_arrays(load_scenario(SCENARIOS / "cogiro.yaml").model)

@@ -28,8 +28,8 @@ BAND = 1e-4  # N: the LP's best margin must be this clear of 0 for an iff verdic
 
 
 def _arrays(name: str) -> dict[str, np.ndarray]:
+    from cdpr_cli.model.robot import robot_arrays
     from cdpr_cli.scenario.loader import load_scenario
-    from cdpr_cli.sim.runner import robot_arrays
     from tests.conftest import SCENARIOS
 
     return robot_arrays(load_scenario(SCENARIOS / f"{name}.yaml").model)

@@ -9,9 +9,10 @@ import pytest
 
 from cdpr_cli.model.dynamics import com_required_wrenches, gravity_wrenches
 from cdpr_cli.model.geometry import rotation_matrix, wrench_matrix
+from cdpr_cli.model.robot import robot_arrays
 from cdpr_cli.plant.base import Plant, make_rk4_work, rk4_step
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.sim.runner import robot_arrays, simulate_in_memory
+from cdpr_cli.sim.runner import simulate_in_memory
 
 CASE1 = Path(__file__).resolve().parents[1] / "scenarios" / "case1.yaml"
 COM = (0.06, -0.03, 0.04)  # m, platform frame: inside case 1's 0.2 m platform

@@ -21,8 +21,9 @@ from cdpr_cli.importers.caspr import (
 )
 from cdpr_cli.model.dynamics import gravity_wrenches
 from cdpr_cli.model.geometry import cable_lengths, rotation_matrix, wrench_matrix
+from cdpr_cli.model.robot import robot_arrays
 from cdpr_cli.scenario.loader import load_scenario_text
-from cdpr_cli.sim.runner import robot_arrays, simulate_in_memory
+from cdpr_cli.sim.runner import simulate_in_memory
 
 REF = Path(__file__).resolve().parents[2] / "shared" / "reference" / "caspr"
 if not REF.is_dir():  # the worktree sits next to shared/ on the project machine
@@ -375,7 +376,7 @@ def test_refuses_entities_and_malformed_xml(tmp_path: Path) -> None:
 def test_rotating_pulleys_import_and_run() -> None:
     """CAROCA's with_rotating_pulleys set: pulleys of 0.045 m about +z at the fixed points."""
     from cdpr_cli.model.geometry import cable_wrench_matrices
-    from cdpr_cli.sim.runner import pulley_array
+    from cdpr_cli.model.robot import pulley_array
 
     b, c, t = files("CAROCA")
     text = import_caspr(b, c, cable_set="with_rotating_pulleys", trajectories=t,

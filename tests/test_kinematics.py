@@ -18,8 +18,8 @@ from cdpr_cli.model.kinematics import (
     inverse_kinematics,
     velocity_from_rates,
 )
+from cdpr_cli.model.robot import robot_arrays
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.sim.runner import robot_arrays
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 

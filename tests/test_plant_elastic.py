@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from cdpr_cli.errors import ScenarioError
+from cdpr_cli.model.robot import robot_arrays
 from cdpr_cli.plant.mujoco_oracle import MujocoRobot, replay
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.sim.runner import build_setup_of, robot_arrays, run_scenario, simulate_in_memory
+from cdpr_cli.sim.runner import build_setup_of, run_scenario, simulate_in_memory
 
 ELASTIC = ["robot.cable_model={type: elastic}", "robot.winches={}"]
 HOLD = ["trajectory=[{type: hold, duration: 0.3}]", "initial.pose=[1.0, 1.0, 2.0, 0, 0, 0]",

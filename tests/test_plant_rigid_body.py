@@ -9,6 +9,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from cdpr_cli.model.geometry import rotation_matrix
+from cdpr_cli.model.robot import robot_arrays
 from cdpr_cli.plant.base import Plant, make_rk4_work
 from cdpr_cli.plant.elastic import ideal_cables
 from cdpr_cli.plant.mujoco_oracle import MujocoRobot, euler_rate_matrix, replay
@@ -23,7 +24,7 @@ from cdpr_cli.plant.rigid_body import (
 )
 from cdpr_cli.plant.step import plant_step
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.sim.runner import robot_arrays, simulate_in_memory
+from cdpr_cli.sim.runner import simulate_in_memory
 
 pytest.importorskip("mujoco")
 

@@ -7,8 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cdpr_cli.model.robot import robot_arrays
 from cdpr_cli.scenario.loader import load_scenario, load_scenario_text
-from cdpr_cli.sim.runner import robot_arrays, simulate_in_memory
+from cdpr_cli.sim.runner import simulate_in_memory
 from cdpr_cli.workspace.path import check_path
 
 ROOT = Path(__file__).resolve().parents[1]

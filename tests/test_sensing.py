@@ -14,8 +14,9 @@ from scipy.signal import lfilter
 from cdpr_cli.errors import ScenarioError
 from cdpr_cli.model.geometry import cable_lengths
 from cdpr_cli.model.kinematics import FK_CONVERGED, FK_INCONSISTENT
+from cdpr_cli.model.robot import robot_arrays
 from cdpr_cli.scenario.loader import load_scenario
-from cdpr_cli.sim.runner import robot_arrays, run_scenario, simulate_in_memory
+from cdpr_cli.sim.runner import run_scenario, simulate_in_memory
 
 SHORT = "simulation.duration=2.0"  # case 1's ascent: the platform moves on every axis but phi
 
@@ -173,7 +174,7 @@ def test_encoders_with_swivel_pulleys(case1_path: Path) -> None:
     towards the frame's middle height): ideal encoders measure the pulley lengths (straight
     part + arc, the geometry's) and FK with the pulley model returns the true pose."""
     from cdpr_cli.model.geometry import cable_lengths_pulley
-    from cdpr_cli.sim.runner import pulley_array
+    from cdpr_cli.model.robot import pulley_array
 
     over = [SHORT, "sensing={type: encoders, resolution: 0, velocity_cutoff: null}"]
     for i in range(8):

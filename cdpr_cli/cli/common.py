@@ -331,7 +331,7 @@ PREFLIGHT_KERNELS = ("margin.margin_one",)
 
 def warn_preflight(loaded: Any) -> list[Any]:
     """Print the preflight warnings of a loaded scenario on stderr; return them."""
-    from cdpr_cli.scenario.preflight import preflight
+    from cdpr_cli.workspace.preflight import preflight
 
     notice = CompileNotice(PREFLIGHT_KERNELS, "the path-check kernels", "the path check")
     notice.start()

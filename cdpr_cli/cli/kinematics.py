@@ -133,7 +133,7 @@ def command(
         if guess is not None and lengths is None:
             fail("error: --guess applies to --lengths (forward kinematics)")
         loaded = load_scenario(scenario, list(set_ or []))
-        from cdpr_cli.sim.runner import pulley_array, robot_arrays
+        from cdpr_cli.model.robot import pulley_array, robot_arrays
 
         robot = robot_arrays(loaded.model)
         robot["pulleys"] = pulley_array(loaded.model)

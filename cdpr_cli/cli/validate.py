@@ -3,7 +3,7 @@
 Prints ``FILE: ok (name, N cables, duration s)`` on stdout for each good file and
 every problem as ``FILE:LINE:COL: dotted.path: message`` on stderr; exits 0 when
 all files are good, else 2 (70 if checking a file hit a bug of cdpr). Then the
-preflight checks of :mod:`cdpr_cli.scenario.preflight` (path in the frame,
+preflight checks of :mod:`cdpr_cli.workspace.preflight` (path in the frame,
 wrench-feasible, angles in degrees) print warnings; ``--strict`` makes any warning exit
 1. With ``--no-preflight`` only the scenario package is imported (no numpy), fast
 enough for an editor hook.

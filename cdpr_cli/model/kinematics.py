@@ -428,8 +428,8 @@ def inverse_kinematics(pose: FloatArray, base: FloatArray, platform: FloatArray,
                        pulleys: FloatArray | None = None) -> IkResult:
     """Lengths, unit vectors, W and dl/dX of one pose (m, rad); see the module docstring.
 
-    ``pulleys``: the robot's swivel-pulley table (``runner.pulley_array``), None for ideal
-    cables; the lengths then include the wrapped arcs and u_i is the straight part's.
+    ``pulleys``: the robot's swivel-pulley table (:func:`cdpr_cli.model.robot.pulley_array`),
+    None for ideal cables; the lengths then include the wrapped arcs and u_i is the straight part's.
     """
     pose, base, platform, table = _f64(pose), _f64(base), _f64(platform), _table(pulleys)
     m = base.shape[0]

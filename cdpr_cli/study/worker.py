@@ -116,12 +116,12 @@ def _one_line(exc: BaseException) -> str:
 
 
 def _simulate(ctx: Context, task: Task) -> dict[str, Any]:
+    from cdpr_cli.model.robot import robot_arrays
+    from cdpr_cli.sim.plan import build_plan
     from cdpr_cli.sim.runner import DIVERGED as RUN_DIVERGED
     from cdpr_cli.sim.runner import (
         INTERRUPTED,
-        allocator_choice,
         n_samples,
-        robot_arrays,
         simulate,
     )
     from cdpr_cli.study.cases import build_scenario
@@ -137,10 +137,8 @@ def _simulate(ctx: Context, task: Task) -> dict[str, Any]:
         file = case_file(task.index)
         total = n_samples(scenario)
         stride = ctx.stride if ctx.store == "decimated" else 1
-        method, _ = allocator_choice(scenario, None)
-        attrs = {"seed": scenario.seed, "name": scenario.name, "allocator": method,
-                 "dt": float(scenario.simulation.dt) * stride, "decimation_stride": stride,
-                 "sweep_case": task.index}
+        attrs = {**build_plan(scenario).attrs(), "dt": float(scenario.simulation.dt) * stride,
+                 "decimation_stride": stride, "sweep_case": task.index}
         planned = math.ceil(total / stride)
         with ResultsWriter(Path(ctx.out_dir) / file, planned, len(scenario.robot.cables),
                            attrs, loaded.text, loaded.resolved_json(),

@@ -143,7 +143,7 @@ class WorkspaceRobot:
     @classmethod
     def from_scenario(cls, scenario: Any) -> WorkspaceRobot:
         """Build from a validated :class:`cdpr_cli.scenario.models.Scenario`."""
-        from cdpr_cli.sim.runner import pulley_array
+        from cdpr_cli.model.robot import pulley_array
 
         robot = scenario.robot
         base = np.array([c.base for c in robot.cables], dtype=np.float64)

@@ -61,8 +61,8 @@ def check_path(loaded: LoadedScenario) -> list[Issue]:
     """The reference path inside the frame box, the initial pose and the path feasible."""
     import numpy as np
 
+    from cdpr_cli.model.robot import frame_box
     from cdpr_cli.plant.disturbance import deterministic_wrench
-    from cdpr_cli.sim.runner import frame_box
     from cdpr_cli.trajectory import Trajectory
     from cdpr_cli.workspace.path import (
         check_poses,
