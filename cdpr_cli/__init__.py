@@ -50,6 +50,38 @@ _PUBLIC: dict[str, str] = {
 
 __all__ = ["__version__", "kernels_cached", "kinematics", *_PUBLIC]
 
+
+def _kernel_cache_dir() -> str:
+    """Folder of numba's compiled-kernel cache, keyed by a hash of the package sources.
+
+    numba checks only the source file of the function it loads, not the files
+    of the kernels that function calls, so an edited callee could run stale from
+    the cache; a folder per source version rules that out (about 2 ms).
+    """
+    digest = _hashlib.sha1(__version__.encode())
+    for path in sorted(_Path(__file__).parent.rglob("*.py")):
+        text = path.read_bytes()
+        if b"numba" in text:  # only kernel modules matter
+            digest.update(path.name.encode() + text)
+    base = _os.environ.get("XDG_CACHE_HOME") or _os.path.join(_os.path.expanduser("~"), ".cache")
+    return _os.path.join(base, "cdpr", f"numba-{digest.hexdigest()[:16]}")
+
+
+# set before any module imports numba; a user's own NUMBA_CACHE_DIR wins
+_os.environ.setdefault("NUMBA_CACHE_DIR", _kernel_cache_dir())
+
+
+def kernels_cached(*stems: str) -> bool:
+    """Whether numba's cache holds the kernels ``stems`` (e.g. ``"loop.run_chunk"``).
+
+    A kernel is cached once its index file ``<module>.<function>-<line>.py311.nbi``
+    exists under ``NUMBA_CACHE_DIR``; a cached kernel loads in about a second, an
+    uncached one compiles in tens of seconds.
+    """
+    root = _Path(_os.environ["NUMBA_CACHE_DIR"])
+    return all(next(root.rglob(f"{stem}-*.nbi"), None) is not None for stem in stems)
+
+
 if _TYPE_CHECKING:  # what type checkers and IDEs see; at run time __getattr__ imports
     from cdpr_cli import kinematics as kinematics
     from cdpr_cli.api import Allocation as Allocation

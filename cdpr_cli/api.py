@@ -435,7 +435,7 @@ def run(scenario: Scenario | str | os.PathLike[str], path: str | os.PathLike[str
     return Run(read_results(summary.path), scenario=_scenario(scenario))
 
 
-def open(path: str | os.PathLike[str]) -> Run:  # noqa: A001 (the API's name, cdpr.open)
+def open(path: str | os.PathLike[str]) -> Run:
     """Read a results file (``cdpr run``'s HDF5) through the checking reader.
 
     Parameters
@@ -456,7 +456,7 @@ def open(path: str | os.PathLike[str]) -> Run:  # noqa: A001 (the API's name, cd
     from cdpr_cli.io.reader import read_results
     from cdpr_cli.results import Run
 
-    return Run(read_results(path))
+    return Run(read_results(Path(path)))
 
 
 def compare(runs: Sequence[Run | str | os.PathLike[str]], *,
