@@ -107,7 +107,7 @@ def test_with_returns_a_changed_copy_and_leaves_the_original() -> None:
     with pytest.raises(AttributeError):
         s.name = "other"  # type: ignore[misc]
     with pytest.raises(AttributeError):
-        s._loaded = None  # type: ignore[misc]
+        s._loaded = None  # type: ignore[assignment]
 
 
 @pytest.mark.parametrize("change", [{"robot.platform.mass": -3},
@@ -332,7 +332,7 @@ def test_allocate_errors() -> None:
     W = np.zeros((6, 8))
     with pytest.raises(cdpr.UnknownNameError, match="unknown allocator 'bogus'"):
         cdpr.allocate("bogus", W, np.zeros(6), 0, 1)
-    with pytest.raises(cdpr.ScenarioError, match="allocator.max_iter"):
+    with pytest.raises(cdpr.ScenarioError, match=r"allocator\.max_iter"):
         cdpr.allocate("bvls", W, np.zeros(6), 0, 1, max_iter="many")
     with pytest.raises(cdpr.UnsupportedRobotError, match="only with 8 cables"):
         cdpr.allocate("polygon", np.zeros((6, 7)), np.zeros(6), 0, 1)
