@@ -11,6 +11,16 @@ the result of the command: :func:`load` and :meth:`Scenario.with_` are ``--set``
 ``cdpr workspace``, :func:`sweep` is ``cdpr sweep``. Errors are the package's
 :class:`~cdpr_cli.errors.CdprError` leaves, with the messages the CLI prints. The
 numeric stack is imported on first use (docs/python.md).
+
+The core functions this layer calls (the points to re-point when the core changes):
+``scenario.loader.load_scenario`` / ``load_scenario_text`` (with ``--set`` overrides),
+``sim.runner.simulate`` with ``MemorySink`` and ``sim.interrupts`` (:func:`simulate`),
+``sim.runner.run_scenario`` (:func:`run`), ``io.reader.read_results`` (:func:`open`),
+``report.tables`` (:func:`compare`), ``workspace.settings.resolve_settings`` and
+``workspace.grid.compute_map`` (:func:`workspace`), ``study.runner.plan`` / ``execute``
+(:func:`sweep`), ``allocation.batch.allocate_batch`` (:func:`allocate`), the three
+registries, and in :mod:`cdpr_cli.results` ``memory_results`` (the in-memory run as the
+file's ``RunResults``) and the report's figure and table builders.
 """
 
 from __future__ import annotations
@@ -482,6 +492,8 @@ def compare(runs: Sequence[Run | str | os.PathLike[str]], *,
         path; one sentence per difference.
     ResultsFileError
         A path that cannot be read.
+    ValueError
+        ``labels`` that are not one unique name per run.
     """
     from cdpr_cli.report.tables import check_compatible, run_labels
     from cdpr_cli.results import Comparison, Run

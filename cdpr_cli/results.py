@@ -66,13 +66,6 @@ def _pandas() -> Any:
     return pandas
 
 
-def _figure_png(fig: Figure) -> bytes:
-    """PNG bytes of a report figure (for ``_repr_png_`` and notebooks)."""
-    from cdpr_cli.report.figures import render
-
-    return render(fig, "png")
-
-
 # --- one run ------------------------------------------------------------------------------------
 
 
@@ -438,13 +431,12 @@ class Run:
 
 def _build_figure(kind: str, runs: Sequence[RunResults], labels: Sequence[str] | None
                   ) -> Figure:
-    from cdpr_cli.report.figures import FIGURES, figure_style
+    from cdpr_cli.report.figures import FIGURES
 
     by_name = {spec.name: spec for spec in FIGURES}
     if kind not in by_name:
         raise UnknownNameError("figure", kind, list(by_name))
-    with figure_style():
-        return by_name[kind].build(runs, labels)
+    return by_name[kind].build(runs, labels)  # the builders apply the report's style
 
 
 def memory_results(loaded: Any, summary: Any, arrays: Mapping[str, NDArray[Any]]
