@@ -98,6 +98,9 @@ class Scenario:
     def __delattr__(self, name: str) -> None:
         raise AttributeError("a Scenario is immutable")
 
+    def __reduce__(self) -> tuple[type[Scenario], tuple[LoadedScenario]]:
+        return (Scenario, (self._loaded,))  # pickle and copy without __setattr__
+
     # -- identity ----------------------------------------------------------------------------
     @property
     def name(self) -> str:

@@ -110,6 +110,15 @@ def test_with_returns_a_changed_copy_and_leaves_the_original() -> None:
         s._loaded = None  # type: ignore[assignment]
 
 
+def test_scenario_pickles_and_copies() -> None:
+    import copy
+    import pickle
+
+    s = cdpr.load("case1").with_(seed=3)
+    for other in (pickle.loads(pickle.dumps(s)), copy.copy(s), copy.deepcopy(s)):
+        assert other == s and other.get("seed") == 3 and other.overrides == ("seed=3",)
+
+
 @pytest.mark.parametrize("change", [{"robot.platform.mass": -3},
                                     {"simulation.dtt": 0.1},
                                     {"robot.cables.9.base": [0, 0, 0]}])
@@ -408,6 +417,9 @@ def test_sweep_summary_equals_the_cli_sweep(tmp_path: Path) -> None:
     assert study.done == 2 and study.failed == 0 and not study.interrupted
     assert study.keys == ["robot.platform.mass"]
     assert study.to_markdown() + "\n" == out.stdout  # the table `cdpr sweep` prints
+    reopened = cdpr.Study(tmp_path / "cli")  # a folder `cdpr sweep` wrote
+    pd.testing.assert_frame_equal(reopened.summary, summary)
+    assert reopened.done == 2 and not reopened.interrupted
 
 
 def test_sweep_full_store_opens_cases(tmp_path: Path) -> None:
