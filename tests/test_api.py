@@ -242,6 +242,18 @@ def test_ctrl_c_saves_the_run_file(tmp_path: Path) -> None:
         assert f["time"].shape == (run.n_samples,)
 
 
+def test_simulate_outside_the_main_thread(short: cdpr.Scenario,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    import threading
+
+    runs: list[cdpr.Run] = []
+    worker = threading.Thread(target=lambda: runs.append(cdpr.simulate(short, progress=True)))
+    worker.start()
+    worker.join(timeout=300)
+    assert runs and runs[0].status == "complete"  # no signal handler there, nothing breaks
+    assert "case1-nominal: 1,001/1,001 samples (100 %)" in capsys.readouterr().err
+
+
 def test_open_errors_are_the_cli_errors(tmp_path: Path) -> None:
     bad = tmp_path / "bad.h5"
     bad.write_bytes(b"not hdf5")

@@ -69,3 +69,10 @@ def test_wheel_installs_and_runs_a_bundled_scenario(tmp_path: Path) -> None:
     assert "complete: 51/51 samples" in run.stderr
     assert (work / "r.h5").stat().st_size > 0
     assert cdpr("--version").stdout.strip().startswith("cdpr ")
+
+    # the Python API finds the bundled scenarios too, and runs from the wheel
+    api = subprocess.run([str(python), "-c", "import cdpr_cli as cdpr\n"
+                          "s = cdpr.load('case1').with_(**{'simulation.duration': 0.05})\n"
+                          "print(s.name, cdpr.simulate(s).n_samples)"],
+                         capture_output=True, text=True, cwd=work, env=env, timeout=900)
+    assert api.stdout.split() == ["case1-nominal", "51"], api.stderr
