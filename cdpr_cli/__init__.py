@@ -48,7 +48,9 @@ _PUBLIC: dict[str, str] = {
 }
 """Public name -> the module defining it (imported on first access)."""
 
-__all__ = ["__version__", "kernels_cached", "kinematics", *_PUBLIC]
+__all__ = ["__version__", "kernels_cached", "kinematics", *(n for n in _PUBLIC if n != "open")]
+# `open` is public (cdpr.open) but left out of __all__: `from cdpr_cli import *` must not
+# shadow the builtin
 
 
 def _kernel_cache_dir() -> str:
@@ -130,7 +132,7 @@ def __getattr__(name: str) -> _Any:
 
 
 def __dir__() -> list[str]:
-    return sorted({*globals(), *__all__})
+    return sorted({*globals(), *_PUBLIC, *__all__})
 
 
 _SHADOWED = ("workspace", "controllers")

@@ -54,10 +54,13 @@ def test_import_is_cheap_and_names_are_there() -> None:
             "heavy = sorted(m for m in sys.modules if m.split('.')[0] in\n"
             "               ('numpy', 'scipy', 'numba', 'h5py', 'matplotlib', 'pandas'))\n"
             "print('HEAVY', heavy)\n"
-            "print('NAMES', all(n in dir(cdpr) for n in cdpr.__all__))\n")
+            "print('NAMES', all(n in dir(cdpr) for n in [*cdpr.__all__, 'open']))\n"
+            "from cdpr_cli import *\n"
+            "print('OPEN', open is __builtins__.open if hasattr(__builtins__, 'open') "
+            "else open is __builtins__['open'])\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=60, check=True)
-    assert "HEAVY []" in out.stdout and "NAMES True" in out.stdout
+    assert "HEAVY []" in out.stdout and "NAMES True" in out.stdout and "OPEN True" in out.stdout
 
 
 def test_unknown_attribute_is_an_attribute_error() -> None:
