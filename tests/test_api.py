@@ -394,6 +394,21 @@ def test_workspace_volume_equals_the_cli(tmp_path: Path) -> None:
     assert wmap.plot("slices").axes and wmap.plot("region").axes
 
 
+def test_workspace_bounds_and_orientations_equal_the_cli_flags(tmp_path: Path) -> None:
+    out = cli("workspace", str(CASE1), "--resolution", "0.2", "--bounds",
+              "0.4,0.4,0.5,1.6,1.6,3.5", "--orientations", "0,0,0;0,0,0.2", "-o",
+              str(tmp_path / "ws.h5"), cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    lower, upper = (0.4, 0.4, 0.5), (1.6, 1.6, 3.5)
+    for bounds in ((lower, upper), [*lower, *upper], {"min": lower, "max": upper}):
+        wmap = cdpr.workspace("case1", resolution=0.2, bounds=bounds,
+                              orientations=[[0, 0, 0], [0, 0, 0.2]])
+        assert f"feasible volume: {wmap.volume:.6g} m^3" in out.stdout
+        assert wmap.margin.shape[0] == 2 and wmap.x[0] > 0.4 and wmap.z[-1] < 3.5
+        with h5py.File(tmp_path / "ws.h5", "r") as f:
+            np.testing.assert_array_equal(f["margin"][()], wmap.margin)
+
+
 def test_workspace_options_are_validated_as_set(tmp_path: Path) -> None:
     with pytest.raises(cdpr.ScenarioError) as info:
         cdpr.workspace("case1", resolution=-1)
