@@ -170,6 +170,30 @@ def test_simulate_equals_the_cli_results_file(mem_run: cdpr.Run, tmp_path: Path)
         np.testing.assert_array_equal(mem_run.tensions.max, f["robot/tension_max"][()])
 
 
+def test_in_memory_attributes_are_the_files(mem_run: cdpr.Run, tmp_path: Path) -> None:
+    out = cli("run", "case1", "--set", "simulation.duration=1.0", "-q", "-o",
+              str(tmp_path / "cli.h5"), cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    with h5py.File(tmp_path / "cli.h5", "r") as f:
+        stored = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+    machine = {"created", "versions"}  # when and with which libraries the file was written
+    assert set(mem_run.attrs) == set(stored) - machine
+    for key, value in mem_run.attrs.items():
+        assert value == (stored[key].item() if hasattr(stored[key], "item") else stored[key]), key
+
+
+def test_every_public_name_is_documented() -> None:
+    text = (ROOT / "docs" / "python.md").read_text(encoding="utf-8")
+    missing = [n for n in [*cdpr.__all__, "open"]
+               if not n.startswith("_") and n != "kernels_cached" and f"`{n}" not in text
+               and f"cdpr.{n}" not in text]
+    assert not missing
+    for name in ("Run", "WorkspaceMap", "Comparison", "Study", "Scenario", "Metrics"):
+        cls = getattr(cdpr, name)
+        members = [m for m in vars(cls) if not m.startswith("_")]
+        assert [m for m in members if f"`{m}" not in text and f" {m}" not in text] == [], name
+
+
 def test_metrics_follow_their_definitions(mem_run: cdpr.Run) -> None:
     e = mem_run.pose - mem_run.reference
     np.testing.assert_allclose(mem_run.metrics.rmse, np.sqrt(np.mean(e * e, axis=0)),
