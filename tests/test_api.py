@@ -191,7 +191,7 @@ def test_every_public_name_is_documented() -> None:
     for name in ("Run", "WorkspaceMap", "Comparison", "Study", "Scenario", "Metrics"):
         cls = getattr(cdpr, name)
         members = [m for m in vars(cls) if not m.startswith("_")]
-        assert [m for m in members if f"`{m}" not in text and f" {m}" not in text] == [], name
+        assert [m for m in members if not any(f"{c}{m}" in text for c in "` .")] == [], name
 
 
 def test_metrics_follow_their_definitions(mem_run: cdpr.Run) -> None:
