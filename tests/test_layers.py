@@ -24,7 +24,7 @@ LAYERS: list[set[str]] = [
     {"scenario"},
     {"sim"},
     {"study", "report", "workspace", "importers"},
-    {"cli", "docs", "__main__"},
+    {"cli", "docs", "__main__", "api", "results", "kinematics"},
 ]
 """Bottom to top. A part may import its own layer's parts (one way only) and any below."""
 

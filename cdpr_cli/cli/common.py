@@ -263,7 +263,7 @@ class CompileNotice:
     """Tell the user, before it starts, that numba is about to compile, and keep telling.
 
     ``start()`` says on stderr what is compiling (``what``) and how long it took the last
-    time on this machine (read from :func:`cdpr_cli.compile_times`), or that there is no
+    time on this machine (read from :func:`cdpr_cli.cache.compile_times`), or that there is no
     earlier compile to go by, if the kernels named by ``stems`` are not in the cache; then
     a line follows every :data:`TICK_S` seconds until ``done()``, which says how long it
     took and records it. Both are no-ops when the kernels are cached, so a warm start
@@ -277,7 +277,8 @@ class CompileNotice:
         self.status: Any = None
 
     def start(self) -> None:
-        from cdpr_cli import compile_times, kernels_cached
+        from cdpr_cli import kernels_cached
+        from cdpr_cli.cache import compile_times
 
         if kernels_cached(*self.stems):
             return
@@ -307,7 +308,7 @@ class CompileNotice:
     def done(self) -> None:
         if self.t0 is None:
             return
-        from cdpr_cli import record_compile_time
+        from cdpr_cli.cache import record_compile_time
 
         if self.stop is not None:
             self.stop.set()
