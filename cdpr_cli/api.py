@@ -818,22 +818,22 @@ def allocate(name: str, W: ArrayLike, U: ArrayLike, lo: ArrayLike, hi: ArrayLike
 
 
 def allocators() -> dict[str, str]:
-    """The registered tension allocators: ``{name: one-line summary}``, in registry order."""
+    """The registered tension allocators, plugins included: ``{name: one-line summary}``."""
     from cdpr_cli.allocation.registry import ALLOCATORS
 
-    return {name: spec.summary for name, spec in ALLOCATORS.items()}
+    return {spec.name: spec.summary for spec in ALLOCATORS}
 
 
 def controllers() -> dict[str, str]:
-    """The registered controllers (``controller.type``): ``{name: one-line summary}``."""
+    """The registered controllers (``controller.type``), plugins included: ``{name: summary}``."""
     from cdpr_cli.controllers.registry import CONTROLLERS
 
-    return {name: spec.summary for name, spec in CONTROLLERS.items()}
+    return {spec.name: spec.summary for spec in CONTROLLERS}
 
 
 def plants() -> dict[str, str]:
     """The registered plant models (``simulation.model``): ``{name: one-line summary}``."""
     from cdpr_cli.plant.registry import PLANTS
 
-    return {name: spec.summary for name, spec in PLANTS.items()}
+    return {spec.name: spec.summary for spec in PLANTS}
 

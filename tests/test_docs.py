@@ -43,7 +43,7 @@ def test_reference_lists_every_field_and_default() -> None:
         model, name = qualified.split(".")
         section = text.split(f"\n## {model}\n", 1)[1].split("\n## ", 1)[0]
         assert f"| `{name}` |" in section, qualified
-    for spec in ALLOCATORS.values():
+    for spec in ALLOCATORS.entries:
         section = text.split(f"### `{spec.name}`", 1)[1].split("\n### ", 1)[0]
         for name in spec.options.model_fields:
             assert f"| `{name}` |" in section, (spec.name, name)

@@ -390,9 +390,8 @@ def _locate(data: Any, loc: Sequence[Any]) -> tuple[Path, Any, Any]:
 def _known_keys() -> list[str]:
     """Every field name of the scenario models, for "did you mean" hints."""
     names: set[str] = set()
-    for obj in vars(models).values():
-        if isinstance(obj, type) and issubclass(obj, models.BaseModel):
-            names.update(obj.model_fields)
+    for obj in models.model_classes():
+        names.update(obj.model_fields)
     from cdpr_cli.allocation.registry import ALLOCATORS
 
     for spec in ALLOCATORS.entries:

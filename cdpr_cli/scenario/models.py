@@ -14,26 +14,72 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Sequence
-from typing import Annotated, Any, Literal, NoReturn
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     AfterValidator,
     BaseModel,
     BeforeValidator,
-    ConfigDict,
-    Discriminator,
     Field,
-    FiniteFloat,
     Strict,
-    Tag,
-    field_validator,
     model_validator,
 )
 from pydantic_core import PydanticCustomError
 
-from cdpr_cli.allocation.options import _Options
-from cdpr_cli.allocation.registry import allocator_names, get_allocator
-from cdpr_cli.errors import UnknownNameError
+from cdpr_cli.allocation.registry import get_allocator
+from cdpr_cli.scenario.control import (
+    AllocatorConfig,
+    Controller,
+    CtcController,
+    NoController,
+    PluginController,
+    SmcController,
+)
+from cdpr_cli.scenario.fields import (
+    MAX_SAMPLES,
+    MAX_SEED,
+    ON_CIRCLE_TOL,
+    SEMANTIC_ERROR,
+    WORKSPACE_MAX_POSES,
+    ZERO6,
+    ZERO_LENGTH_TOL,
+    Int,
+    Loc,
+    NonNegVec6,
+    PosFloat,
+    PosVec3,
+    Problem,
+    Vec3,
+    Vec6,
+    _fmt,
+    _Model,
+    _raise_problems,
+)
+from cdpr_cli.scenario.motion import (
+    CircleSegment,
+    HoldSegment,
+    Initial,
+    LineSegment,
+    Segment,
+)
+from cdpr_cli.scenario.robot import (
+    Box,
+    Cable,
+    Platform,
+    Pulley,
+    Robot,
+    Tension,
+)
+from cdpr_cli.scenario.simulation import (
+    ConstantDisturbance,
+    Disturbance,
+    Noise,
+    RandomDisturbance,
+    Sensing,
+    Simulation,
+    SineDisturbance,
+    StepDisturbance,
+)
 
 __all__ = [
     "SEMANTIC_ERROR",
@@ -71,1000 +117,13 @@ __all__ = [
     "cable_problems",
     "cross_problems",
     "grid_poses",
+    "model_classes",
     "problems_of",
     "rotation_matrix",
     "simulation_problems",
     "trajectory_problems",
     "workspace_problems",
 ]
-
-SEMANTIC_ERROR = "cdpr_semantic"
-"""Pydantic error type of a cross-field check; its ``ctx["problems"]`` lists them all."""
-
-ZERO_LENGTH_TOL = 1e-9
-"""A cable shorter than this (m) at the initial pose has an undefined direction u_i."""
-
-ON_CIRCLE_TOL = 1e-9
-"""How far (m) the path may be from a circle segment's circle where that segment starts."""
-
-MAX_SAMPLES = 2**40
-"""Most samples any run can have (about 1.1e12): the results file alone would take some
-700 TB. Beyond it (e.g. ``dt: 5e-324`` or ``duration: 1e300``) validation refuses; the
-run command has a much lower limit of its own that ``--allow-large`` lifts."""
-
-MAX_SUBSTEPS = 1_000_000
-"""Most RK4 steps per control period: a millionth of ``dt`` is already far below what the
-plant needs, and more would only add rounding (and hang the run)."""
-
-WORKSPACE_MAX_POSES = 50_000_000
-"""Most poses (positions x orientations) of a workspace map; the same limit as
-``cdpr_cli.workspace.grid.MAX_POINTS`` (a test checks they agree)."""
-
-MAX_SEED = 2**63 - 1
-"""Largest seed: the results file stores it as a 64-bit integer."""
-
-Loc = tuple[str | int, ...]
-Problem = tuple[Loc, str]
-"""One cross-field problem: location relative to the validated model, and message."""
-
-
-# --- scalar and vector types -------------------------------------------------------------------
-
-
-def _number(value: Any) -> Any:
-    """Refuse strings and booleans where a number is expected (pydantic would coerce them)."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise PydanticCustomError(
-            "number_type", "must be a number, got {got}", {"got": _describe(value)}
-        )
-    return value
-
-
-def _describe(value: Any) -> str:
-    """Short description of a wrong value for messages: ``'abc' (a string)``."""
-    kinds = {str: "a string", bool: "a boolean", list: "a list", dict: "a mapping",
-             type(None): "nothing (null)"}
-    kind = kinds.get(type(value), type(value).__name__)
-    text = repr(value)
-    if len(text) > 40:
-        text = text[:37] + "..."
-    return f"{text} ({kind})" if not isinstance(value, list | dict) else kind
-
-
-Float = Annotated[FiniteFloat, BeforeValidator(_number)]
-"""A finite real number; ints are accepted, strings and booleans are not."""
-PosFloat = Annotated[Float, Field(gt=0)]
-NonNegFloat = Annotated[Float, Field(ge=0)]
-Int = Annotated[int, Strict()]
-
-
-def _of_length(n: int) -> Any:
-    """Before-validator: a list (or tuple) of exactly ``n`` items, with a readable message."""
-
-    def check(value: Any) -> Any:
-        if not isinstance(value, list | tuple):
-            raise PydanticCustomError(
-                "vector_type", "must be a list of {n} numbers, got {got}",
-                {"n": n, "got": _describe(value)},
-            )
-        if len(value) != n:
-            raise PydanticCustomError(
-                "vector_length", "must have {n} values, got {got}", {"n": n, "got": len(value)}
-            )
-        return value
-
-    return BeforeValidator(check)
-
-
-Vec3 = Annotated[tuple[Float, Float, Float], _of_length(3)]
-"""Three finite numbers, e.g. a point in m; YAML ``[x, y, z]``."""
-Vec6 = Annotated[tuple[Float, Float, Float, Float, Float, Float], _of_length(6)]
-"""Six finite numbers, e.g. a pose ``[x, y, z, phi_x, phi_y, phi_z]`` (m, rad) or a wrench."""
-PosVec3 = Annotated[tuple[PosFloat, PosFloat, PosFloat], _of_length(3)]
-PosVec6 = Annotated[
-    tuple[PosFloat, PosFloat, PosFloat, PosFloat, PosFloat, PosFloat], _of_length(6)
-]
-NonNegVec6 = Annotated[
-    tuple[NonNegFloat, NonNegFloat, NonNegFloat, NonNegFloat, NonNegFloat, NonNegFloat],
-    _of_length(6),
-]
-Mat3 = Annotated[tuple[Vec3, Vec3, Vec3], _of_length(3)]
-ZERO6: tuple[float, float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-
-
-def _raise_problems(problems: Sequence[Problem], errors: Sequence[Any] = ()) -> NoReturn:
-    """Raise one pydantic error carrying several located problems (the loader splits them).
-
-    ``problems`` are ``(loc, message)`` pairs; ``errors`` are pydantic error dicts of a
-    nested validation (e.g. allocator options). Both locations are relative to the
-    model raising.
-    """
-    items = [*problems, *((tuple(e["loc"]), e["msg"]) for e in errors)]
-    summary = "; ".join(
-        (".".join(str(p) for p in loc) + ": " if loc else "") + msg for loc, msg in items
-    )
-    raise PydanticCustomError(SEMANTIC_ERROR, "{summary}", {
-        "summary": summary, "problems": list(problems), "errors": list(errors)})
-
-
-def _fmt(values: Sequence[float]) -> str:
-    """Format a point for messages: ``(1, 1, 2)``, 6 significant digits."""
-    return "(" + ", ".join(f"{v:.6g}" for v in values) + ")"
-
-
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-# --- robot -------------------------------------------------------------------------------------
-
-
-class Box(_Model):
-    """An axis-aligned box, m.
-
-    Attributes
-    ----------
-    min, max : Vec3
-        Opposite corners, ``min < max`` componentwise.
-    """
-
-    min: Vec3
-    max: Vec3
-
-    @model_validator(mode="after")
-    def _ordered(self) -> Box:
-        if not all(a < b for a, b in zip(self.min, self.max, strict=True)):
-            raise PydanticCustomError(
-                "box_order", "box min {lo} must be below max {hi} in every coordinate",
-                {"lo": _fmt(self.min), "hi": _fmt(self.max)},
-            )
-        return self
-
-
-def _inertia_shape(value: Any) -> str:
-    """Discriminate ``[Txx, Tyy, Tzz]`` from a 3x3 list without double error messages."""
-    if isinstance(value, list | tuple) and value and isinstance(value[0], list | tuple):
-        return "matrix"
-    return "diagonal"
-
-
-class Platform(_Model):
-    """The moving platform, a rigid body.
-
-    Attributes
-    ----------
-    mass : float
-        Mass m, kg, > 0.
-    size : Vec3 or None
-        Box edges ``[p, q, r]`` (m) along the platform axes; gives the inertia of eq. (7).
-    inertia : Vec3, 3x3 nested tuple or None
-        Inertia about the centre (of mass) in the platform frame, kg m^2: the diagonal
-        ``[Txx, Tyy, Tzz]`` or a full symmetric positive-definite matrix.
-        Exactly one of ``size`` and ``inertia`` is given.
-    com : Vec3 or None
-        Centre of mass in the platform frame, m; None (the default) is the platform
-        origin. Gravity then has a moment about the origin, and the dynamics, the
-        controller's model and the workspace's required wrench account for it.
-    """
-
-    mass: PosFloat
-    size: PosVec3 | None = None
-    inertia: (
-        Annotated[
-            Annotated[PosVec3, Tag("diagonal")] | Annotated[Mat3, Tag("matrix")],
-            Discriminator(_inertia_shape),
-        ]
-        | None
-    ) = None
-    com: Vec3 | None = None
-
-    @model_validator(mode="after")
-    def _one_of(self) -> Platform:
-        if (self.size is None) == (self.inertia is None):
-            raise PydanticCustomError(
-                "platform_inertia", "give exactly one of `size` (box p, q, r in m) and `inertia`"
-            )
-        matrix = self._matrix()
-        if matrix is not None:
-            _check_spd(matrix)
-        return self
-
-    def _matrix(self) -> tuple[Vec3, Vec3, Vec3] | None:
-        """The full inertia matrix when one was given, else None."""
-        i = self.inertia
-        if i is not None and isinstance(i[0], tuple):
-            return (i[0], i[1], i[2])
-        return None
-
-    def inertia_matrix(self) -> list[list[float]]:
-        """Inertia tensor about the centre, platform frame, kg m^2 (3x3 nested lists).
-
-        From ``size`` it is the solid box of eq. (7): ``Txx = m/12 (q^2 + r^2)``,
-        ``Tyy = m/12 (p^2 + r^2)``, ``Tzz = m/12 (p^2 + q^2)``.
-        """
-        diag: list[float]
-        if self.size is not None:
-            p, q, r = self.size
-            k = self.mass / 12.0
-            diag = [k * (q * q + r * r), k * (p * p + r * r), k * (p * p + q * q)]
-        else:
-            matrix = self._matrix()
-            if matrix is not None:
-                return [[float(v) for v in row] for row in matrix]
-            diag = [float(v) for v in self.inertia or ()]  # type: ignore[arg-type]
-        return [[diag[i] if i == j else 0.0 for j in range(3)] for i in range(3)]
-
-
-def _check_spd(m: tuple[Vec3, Vec3, Vec3]) -> None:
-    """Raise unless ``m`` is symmetric positive definite (Sylvester's criterion)."""
-    scale = max(abs(v) for row in m for v in row) or 1.0
-    if any(abs(m[i][j] - m[j][i]) > 1e-12 * scale for i in range(3) for j in range(i)):
-        raise PydanticCustomError("inertia_matrix", "inertia matrix must be symmetric")
-    d1 = m[0][0]
-    d2 = m[0][0] * m[1][1] - m[0][1] * m[1][0]
-    d3 = (
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-    )
-    if not (d1 > 0 and d2 > 0 and d3 > 0):
-        raise PydanticCustomError("inertia_matrix", "inertia matrix must be positive definite")
-
-
-class Pulley(_Model):
-    """A swivel pulley feeding a cable (CASPR's ``base_rotating_pulley``).
-
-    The cable arrives at ``point`` travelling along ``axis``, wraps round a pulley of
-    ``radius`` that swivels about ``axis`` to face the platform point, and leaves it
-    tangentially; the length is the straight part plus the wrapped arc.
-
-    Attributes
-    ----------
-    radius : float
-        m, >= 0 (0 is the ideal cable from ``point``).
-    axis : Vec3
-        Swivel axis, the direction the incoming cable travels in at ``point`` (world frame,
-        normalised; not zero).
-    point : Vec3 or None
-        Where the incoming cable touches the pulley, world frame, m; default the cable's
-        ``base``.
-    """
-
-    radius: NonNegFloat
-    axis: Vec3
-    point: Vec3 | None = None
-
-    @field_validator("axis")
-    @classmethod
-    def _nonzero_axis(cls, axis: Vec3) -> Vec3:
-        if math.hypot(*axis) == 0.0:
-            raise PydanticCustomError("pulley_axis", "pulley axis must not be zero")
-        return axis
-
-
-class Cable(_Model):
-    """One cable.
-
-    Attributes
-    ----------
-    base : Vec3
-        Exit point ``C_i`` on the frame, world frame, m.
-    platform : Vec3
-        Attachment point ``D_i,s`` on the platform, platform frame, m.
-    EA, damping : float or None
-        This cable's axial stiffness (N) and damping (N s), overriding
-        ``robot.cable_model`` (elastic cables only).
-    pulley : Pulley or None
-        A swivel pulley at the exit; None is the ideal cable from ``base``.
-    """
-
-    base: Vec3
-    platform: Vec3
-    EA: PosFloat | None = None
-    damping: NonNegFloat | None = None
-    pulley: Pulley | None = None
-
-
-class CableModel(_Model):
-    """How cables behave (see :mod:`cdpr_cli.plant.elastic`).
-
-    Attributes
-    ----------
-    type : {"ideal", "elastic"}
-        ``ideal``: massless, inextensible, tension-only (the paper). ``elastic``: a
-        tension-only spring-damper on a winch, ``tau = max(0, (EA/L0)(L - L0) +
-        (c/L0)(L_dot - L0_dot))``.
-    EA : float
-        Axial stiffness, N. Default 3.11e6 N: 6 mm Dyneema at E = 110 GPa (IPAnema's
-        cable, WireX ``config/robots/IPAnema.wcrfx``), ``110e9 * pi * 0.003^2``.
-    damping : float
-        c, N s (``c / L0`` in N s/m). Default 300 N s: no measured value was found
-        (cable-models reference); 300 N s is ~2 % of critical damping of a 10 kg
-        platform on one 2 m cable of the default EA.
-    """
-
-    type: Literal["ideal", "elastic"] = "ideal"
-    EA: PosFloat = 3.11e6
-    damping: NonNegFloat = 300.0
-
-
-class Winches(_Model):
-    """The winches of elastic cables (all the same; SI, at the drum).
-
-    Defaults: IPAnema's drive (WireX config, cable-models reference): drum radius 0.1 m,
-    motor inertia 0.001527 kg m^2 through a gear ratio of 3 (0.01374 kg m^2 at the
-    drum), 720 N maximum force (72 N m at the drum), 2 m/s maximum cable speed. The
-    friction values are our assumption (no source found): Coulomb 0.1 N m (1 N of
-    cable tension, 0.5 % of case 1's maximum) and viscous 0.05 N m s/rad.
-
-    Attributes
-    ----------
-    drum_radius : float
-        r, m.
-    inertia : float
-        J, kg m^2.
-    viscous_friction : float
-        N m s/rad.
-    coulomb_friction : float
-        N m, smoothed as ``tanh(theta_dot / coulomb_smoothing)``.
-    coulomb_smoothing : float
-        rad/s (default 0.01: 1 mm/s of cable at r = 0.1 m).
-    torque_max : float
-        N m.
-    speed_max : float
-        Cable speed limit, m/s (the drum's is ``speed_max / r``).
-    tension_kp : float
-        Proportional gain of the tension loop, 1.
-    tension_kd : float or None
-        Tension-rate gain, s; ``None``: damping ratio 0.7 at the initial rest lengths.
-    locked : bool
-        Brakes on: the drums do not turn (L0 constant).
-    """
-
-    drum_radius: PosFloat = 0.1
-    inertia: PosFloat = 0.01374
-    viscous_friction: NonNegFloat = 0.05
-    coulomb_friction: NonNegFloat = 0.1
-    coulomb_smoothing: PosFloat = 0.01
-    torque_max: PosFloat = 72.0
-    speed_max: PosFloat = 2.0
-    tension_kp: NonNegFloat = 1.0
-    tension_kd: NonNegFloat | None = None
-    locked: bool = False
-
-
-def _tension_shape(value: Any) -> str:
-    return "list" if isinstance(value, list | tuple) else "scalar"
-
-
-TensionValue = Annotated[
-    Annotated[Float, Tag("scalar")] | Annotated[list[Float], Tag("list")],
-    Discriminator(_tension_shape),
-]
-
-
-class Tension(_Model):
-    """Cable tension bounds, N.
-
-    Attributes
-    ----------
-    min, max : float or list of float
-        One value for every cable, or one value per cable; ``min < max`` per cable.
-    """
-
-    min: TensionValue
-    max: TensionValue
-
-    @model_validator(mode="after")
-    def _ordered(self) -> Tension:
-        # Per-cable lists are checked in Robot, which knows the number of cables.
-        if isinstance(self.min, float) and isinstance(self.max, float) and self.min >= self.max:
-            raise PydanticCustomError(
-                "tension_order", "tension min ({lo} N) must be below max ({hi} N)",
-                {"lo": self.min, "hi": self.max},
-            )
-        return self
-
-    def bounds(self, n_cables: int) -> tuple[list[float], list[float]]:
-        """Per-cable ``(min, max)`` lists of length ``n_cables``, N."""
-
-        def expand(v: float | list[float]) -> list[float]:
-            return list(v) if isinstance(v, list) else [float(v)] * n_cables
-
-        return expand(self.min), expand(self.max)
-
-
-def _frame_box(value: Any) -> Any:
-    """``[m, n, k]`` is the paper's box ``[0, m] x [0, n] x [0, k]`` (origin at C4)."""
-    if isinstance(value, list | tuple):
-        return {"min": [0.0, 0.0, 0.0], "max": value}
-    return value
-
-
-class Robot(_Model):
-    """Geometry and limits of the robot.
-
-    Attributes
-    ----------
-    frame : Box or None
-        Workspace box (m); the run stops as ``diverged`` when the platform centre leaves it.
-        YAML also accepts ``[m, n, k]`` for ``[0, m] x [0, n] x [0, k]``.
-    platform : Platform
-    cables : list of Cable
-        At least 6 (six degrees of freedom).
-    tension : Tension
-    cable_model : CableModel
-        Default ideal cables.
-    winches : Winches or None
-        Required with elastic cables, refused with ideal ones.
-    """
-
-    frame: Annotated[Box | None, BeforeValidator(_frame_box)] = None
-    platform: Platform
-    cables: list[Cable]
-    tension: Tension
-    cable_model: CableModel = CableModel()
-    winches: Winches | None = None
-
-    @field_validator("cables")
-    @classmethod
-    def _enough(cls, cables: list[Cable]) -> list[Cable]:
-        if len(cables) < 6:
-            raise PydanticCustomError(
-                "too_few_cables",
-                "a 6-DOF platform needs at least 6 cables, got {n}", {"n": len(cables)},
-            )
-        return cables
-
-    @model_validator(mode="after")
-    def _per_cable(self) -> Robot:
-        n = len(self.cables)
-        problems: list[Problem] = []
-        for key in ("min", "max"):
-            value = getattr(self.tension, key)
-            if isinstance(value, list) and len(value) != n:
-                problems.append(((("tension", key)),
-                                 f"must have one value per cable ({n}), got {len(value)}"))
-        if not problems:
-            lo, hi = self.tension.bounds(n)
-            for i, (a, b) in enumerate(zip(lo, hi, strict=True)):
-                if a >= b:
-                    problems.append((("tension",),
-                                     f"cable {i}: tension min ({a:g} N) must be below max "
-                                     f"({b:g} N)"))
-        elastic = self.cable_model.type == "elastic"
-        if elastic and self.winches is None:
-            problems.append((("winches",), "elastic cables need `winches` (drum_radius, "
-                             "inertia, ...; `{}` takes the documented defaults)"))
-        if not elastic and self.winches is not None:
-            problems.append((("winches",), "winches are only used with elastic cables "
-                             "(cable_model: {type: elastic})"))
-        if not elastic:
-            for i, cable in enumerate(self.cables):
-                for key in ("EA", "damping"):
-                    if getattr(cable, key) is not None:
-                        problems.append((("cables", i, key),
-                                         f"{key} is only used with elastic cables"))
-            problems += _negative_tension(self.tension)
-        if problems:
-            _raise_problems(problems)
-        return self
-
-    @property
-    def n_cables(self) -> int:
-        """Number of cables m."""
-        return len(self.cables)
-
-
-# --- initial state and trajectory --------------------------------------------------------------
-
-
-class Initial(_Model):
-    """Initial state of the platform.
-
-    Attributes
-    ----------
-    pose : Vec6
-        ``[x, y, z, phi_x, phi_y, phi_z]``, m and rad.
-    velocity : Vec6
-        Time derivative of the pose, m/s and rad/s; default zeros.
-    """
-
-    pose: Vec6
-    velocity: Vec6 = ZERO6
-
-
-def _three_or_six(value: tuple[float, ...]) -> tuple[float, ...]:
-    if len(value) not in (3, 6):
-        raise PydanticCustomError(
-            "target_length",
-            "must have 3 values (position; orientation held) or 6 (full pose), got {n}",
-            {"n": len(value)},
-        )
-    return value
-
-
-def _list_only(value: Any) -> Any:
-    if not isinstance(value, list | tuple):
-        raise PydanticCustomError(
-            "vector_type", "must be a list of 3 or 6 numbers, got {got}", {"got": _describe(value)}
-        )
-    return value
-
-
-class LineSegment(_Model):
-    """Straight move from the current pose to ``to`` with quintic time scaling.
-
-    Attributes
-    ----------
-    to : tuple of 3 or 6 float
-        Target position (m; orientation held) or full pose (m, rad).
-    duration : float
-        s, > 0.
-    """
-
-    type: Literal["line"]
-    to: Annotated[tuple[Float, ...], BeforeValidator(_list_only), AfterValidator(_three_or_six)]
-    duration: PosFloat
-
-
-class CircleSegment(_Model):
-    """Circle in the horizontal plane ``z = center_z``, starting at the current point.
-
-    Attributes
-    ----------
-    center : Vec3
-        m.
-    radius : float
-        m, > 0.
-    turns : float
-        Number of revolutions, != 0; negative turns go clockwise (seen from +z).
-    duration : float
-        s, > 0.
-    """
-
-    type: Literal["circle"]
-    center: Vec3
-    radius: PosFloat
-    turns: Float
-    duration: PosFloat
-
-    @field_validator("turns")
-    @classmethod
-    def _nonzero(cls, turns: float) -> float:
-        if turns == 0:
-            raise PydanticCustomError("turns_zero", "turns must not be 0 (use `hold` to stay)")
-        return turns
-
-
-class HoldSegment(_Model):
-    """Stay at the current pose.
-
-    Attributes
-    ----------
-    duration : float
-        s, > 0.
-    """
-
-    type: Literal["hold"]
-    duration: PosFloat
-
-
-Segment = Annotated[LineSegment | CircleSegment | HoldSegment, Field(discriminator="type")]
-"""One trajectory segment, chosen by its ``type``."""
-
-
-# --- controller, allocator, simulation ---------------------------------------------------------
-
-
-def _plant_model(name: str) -> str:
-    from cdpr_cli.plant.registry import get_plant
-
-    try:
-        get_plant(name)
-    except UnknownNameError as exc:
-        raise PydanticCustomError("unknown_model", "{msg}", {"msg": str(exc)}) from None
-    return name
-
-
-class ModelError(_Model):
-    """How the controller's belief differs from the plant (the plant keeps the true values).
-
-    Attributes
-    ----------
-    mass_scale : float
-        Believed mass / true mass, > 0 (0.9 is a -10 % error).
-    inertia_scale : float
-        Believed inertia / true inertia, > 0.
-    com_offset : Vec3
-        Where the controller believes the centre of mass is, platform frame, m (the
-        plant's is at the platform origin).
-    anchor_std : float
-        Standard deviation (m) of the seeded Gaussian error added to each believed base
-        point ``C_i`` (drawn from the scenario's seed), >= 0.
-    """
-
-    mass_scale: PosFloat = 1.0
-    inertia_scale: PosFloat = 1.0
-    com_offset: Vec3 = (0.0, 0.0, 0.0)
-    anchor_std: NonNegFloat = 0.0
-
-
-class SmcController(_Model):
-    """Sliding-mode controller of eq. (10)-(15).
-
-    Attributes
-    ----------
-    C : Vec6
-        Sliding surface gains (1/s), > 0, eq. (10).
-    alpha : Vec6
-        Switching gains (m/s^2, rad/s^2), > 0, eq. (11).
-    switching : {"sign", "sat"}
-        Switching function; ``sat`` is sat(s / boundary_layer), eq. (15).
-    boundary_layer : float
-        Delta of eq. (15), > 0.
-    model : str or None
-        Dynamics model the controller computes U with (``paper`` | ``rigid_body``);
-        ``None``: the plant's (``simulation.model``).
-    model_error : ModelError or None
-        The controller's parameters differ from the plant's (``None``: they are equal).
-    """
-
-    type: Literal["smc"]
-    C: PosVec6
-    alpha: PosVec6
-    switching: Literal["sign", "sat"] = "sat"
-    boundary_layer: PosFloat = 0.05
-    model: Annotated[str, AfterValidator(_plant_model)] | None = None
-    model_error: ModelError | None = None
-
-
-PosScalarOr6 = PosFloat | PosVec6
-
-
-class CtcController(_Model):
-    """Computed-torque control with PD feedback (:mod:`cdpr_cli.controllers.ctc`).
-
-    ``U = A (Xdd_d - Kd e_dot - Kp e) + Q(Xd) Xd - P`` with SMC's sign, ``e = X_meas - X_d``.
-    Give either ``Kp`` and ``Kd`` or ``natural_frequency`` (and ``damping_ratio``).
-
-    Attributes
-    ----------
-    Kp : Vec6 or None
-        Proportional gains (1/s^2), > 0.
-    Kd : Vec6 or None
-        Derivative gains (1/s), > 0.
-    natural_frequency : float or Vec6 or None
-        wn (rad/s), > 0: ``Kp = wn^2``, ``Kd = 2 zeta wn``.
-    damping_ratio : float or Vec6
-        zeta, > 0; default 1 (critical damping, as CASPR's example ``Kd = 2 sqrt(Kp)``).
-    model, model_error
-        As for :class:`SmcController`: the model and parameters U is computed with.
-    """
-
-    type: Literal["ctc"]
-    Kp: PosVec6 | None = None
-    Kd: PosVec6 | None = None
-    natural_frequency: PosScalarOr6 | None = None
-    damping_ratio: PosScalarOr6 = 1.0
-    model: Annotated[str, AfterValidator(_plant_model)] | None = None
-    model_error: ModelError | None = None
-
-    @model_validator(mode="after")
-    def _gains(self) -> CtcController:
-        pd = self.Kp is not None or self.Kd is not None
-        if self.natural_frequency is not None and pd:
-            raise PydanticCustomError(
-                "ctc_gains", "give either Kp and Kd or natural_frequency (with "
-                "damping_ratio), not both", {})
-        if self.natural_frequency is None and (self.Kp is None or self.Kd is None):
-            raise PydanticCustomError(
-                "ctc_gains", "needs both Kp and Kd, or natural_frequency (and "
-                "damping_ratio)", {})
-        return self
-
-    def gains(self) -> tuple[list[float], list[float]]:
-        """``(Kp, Kd)`` as 6 values each (1/s^2, 1/s)."""
-        if self.Kp is not None and self.Kd is not None:
-            return list(self.Kp), list(self.Kd)
-        wn, zeta = self.natural_frequency, self.damping_ratio
-        wn6 = list(wn) if isinstance(wn, tuple) else [float(wn or 0.0)] * 6
-        z6 = list(zeta) if isinstance(zeta, tuple) else [float(zeta)] * 6
-        return [w * w for w in wn6], [2.0 * z * w for z, w in zip(z6, wn6, strict=True)]
-
-
-class NoController(_Model):
-    """No feedback: ``U = -P`` (static gravity compensation).
-
-    ``model`` and ``model_error`` as for :class:`SmcController`: with a believed mass or
-    centre of mass, the compensation is of the believed weight, at the believed point.
-    """
-
-    type: Literal["none"]
-    model: Annotated[str, AfterValidator(_plant_model)] | None = None
-    model_error: ModelError | None = None
-
-
-def _plugin_controller(name: str) -> str:
-    from cdpr_cli.controllers.registry import get_controller
-
-    try:
-        get_controller(name)
-    except UnknownNameError as exc:
-        raise PydanticCustomError("unknown_controller", "{msg}", {"msg": str(exc)}) from None
-    return name
-
-
-class PluginController(_Model):
-    """A controller installed by a plugin (entry-point group ``cdpr.controllers``,
-    :mod:`cdpr_cli.plugins`).
-
-    Attributes
-    ----------
-    type : str
-        The plugin's entry-point name.
-    params : list of float
-        Handed to the plugin's function as ``params`` (its units are the plugin's).
-    model, model_error
-        As for :class:`SmcController`: the model and parameters U is computed with.
-    """
-
-    type: Annotated[str, AfterValidator(_plugin_controller)]
-    params: list[FiniteFloat] = Field(default_factory=list, max_length=1000)
-    model: Annotated[str, AfterValidator(_plant_model)] | None = None
-    model_error: ModelError | None = None
-
-
-def _controller_tag(value: Any) -> str:
-    from cdpr_cli.controllers.registry import CONTROLLERS
-
-    kind = value.get("type") if isinstance(value, dict) else getattr(value, "type", None)
-    return kind if kind in CONTROLLERS.builtins() else "plugin"
-
-
-Controller = Annotated[
-    Annotated[SmcController, Tag("smc")] | Annotated[CtcController, Tag("ctc")]
-    | Annotated[NoController, Tag("none")] | Annotated[PluginController, Tag("plugin")],
-    Discriminator(_controller_tag),
-]
-"""The controller, chosen by its ``type`` (:mod:`cdpr_cli.controllers.registry`); a type
-that is not built in must name an installed plugin."""
-
-
-class AllocatorConfig(_Model):
-    """Tension allocator and its options.
-
-    The YAML is flat, ``{method: bvls, reference: 50}``: every key but ``method``
-    is an option, validated against the registry's options model of ``method``.
-    The nested form ``{method: ..., options: {...}}`` (as in the resolved JSON) is
-    accepted too.
-
-    Attributes
-    ----------
-    method : str
-        A registered allocator name.
-    options : dict
-        Validated options, defaults filled.
-    """
-
-    method: str
-    options: dict[str, Any] = Field(default_factory=dict)
-
-    @model_validator(mode="before")
-    @classmethod
-    def _flat(cls, data: Any) -> Any:
-        if not isinstance(data, dict):
-            return data
-        if set(data) <= {"method", "options"} and isinstance(data.get("options"), dict):
-            return data  # the nested form of the resolved JSON
-        return {"method": data.get("method"),
-                "options": {k: v for k, v in data.items() if k != "method"}}
-
-    @field_validator("method", mode="before")
-    @classmethod
-    def _known(cls, method: Any) -> Any:
-        if method is None:
-            raise PydanticCustomError(
-                "missing_method", "missing required key `method` (one of {names})",
-                {"names": ", ".join(allocator_names())},
-            )
-        if not isinstance(method, str):
-            raise PydanticCustomError("string_type", "must be an allocator name, got {got}",
-                                      {"got": _describe(method)})
-        try:
-            get_allocator(method)
-        except UnknownNameError as exc:
-            raise PydanticCustomError("unknown_allocator", "{msg}", {"msg": str(exc)}) from None
-        return method
-
-    @model_validator(mode="after")
-    def _options(self) -> AllocatorConfig:
-        from pydantic import ValidationError
-
-        try:
-            validated = get_allocator(self.method).options.model_validate(self.options)
-        except ValidationError as exc:
-            _raise_problems([], exc.errors(include_url=False))
-        # Store the validated options with their defaults, so the resolved JSON is complete.
-        object.__setattr__(self, "options", validated.model_dump())
-        return self
-
-    def options_model(self) -> _Options:
-        """The options as an instance of the allocator's options model."""
-        return get_allocator(self.method).options.model_validate(self.options)
-
-
-class Limits(_Model):
-    """Tracking errors beyond which a run stops as ``diverged``.
-
-    The defaults are far above any run that tracks (the shipped cases stay below
-    1e-2 m and 1e-2 rad even with disturbances and noise) and far below what a
-    platform that tumbles, falls or is left behind by its reference reaches within
-    a fraction of a second (such runs grow to metres and tens of radians).
-
-    Attributes
-    ----------
-    position_error : float
-        Largest ``|p - p_ref|`` (Euclidean, m), > 0; default 0.25 m.
-    orientation_error : float
-        Largest ``|phi_a - phi_a,ref|`` over the three angles, rad, > 0; default 0.5
-        rad (29 degrees).
-    """
-
-    position_error: PosFloat = 0.25
-    orientation_error: PosFloat = 0.5
-
-
-class Simulation(_Model):
-    """Time stepping.
-
-    Attributes
-    ----------
-    dt : float
-        Control period, s, > 0.
-    duration : float or None
-        Simulated time, s, > 0; ``None`` is the trajectory's length.
-    integrator : {"rk4"}
-    substeps : int
-        Plant RK4 steps per control period, >= 1.
-    model : str
-        Plant dynamics, a name of :mod:`cdpr_cli.plant.registry`: ``paper`` (eq. 2/7)
-        or ``rigid_body`` (exact Newton-Euler).
-    limits : Limits
-        Tracking errors that end the run as ``diverged``.
-    """
-
-    dt: PosFloat = 0.001
-    duration: PosFloat | None = None
-    integrator: Literal["rk4"] = "rk4"
-    substeps: Annotated[Int, Field(ge=1, le=MAX_SUBSTEPS)] = 1
-    model: Annotated[str, AfterValidator(_plant_model)] = "paper"
-    limits: Limits = Limits()
-
-
-# --- disturbances, noise, workspace ------------------------------------------------------------
-
-
-class _Windowed(_Model):
-    """A disturbance term active for ``start <= t < stop`` (s); ``stop=None`` is forever."""
-
-    start: Float = 0.0
-    stop: Float | None = None
-
-    @model_validator(mode="after")
-    def _window(self) -> _Windowed:
-        if self.stop is not None and self.stop <= self.start:
-            raise PydanticCustomError(
-                "window_order", "stop ({stop} s) must be after start ({start} s)",
-                {"stop": self.stop, "start": self.start},
-            )
-        return self
-
-
-class SineDisturbance(_Windowed):
-    """``amplitude * sin(2 pi frequency t + phase)``, world-frame wrench [F; M] (N, N m)."""
-
-    type: Literal["sine"]
-    amplitude: Vec6
-    frequency: NonNegFloat
-    phase: Float = 0.0
-
-
-class StepDisturbance(_Windowed):
-    """``value`` (N, N m) for ``t >= at`` (s)."""
-
-    type: Literal["step"]
-    at: NonNegFloat
-    value: Vec6
-
-
-class ConstantDisturbance(_Windowed):
-    """``value`` (N, N m) throughout its window."""
-
-    type: Literal["constant"]
-    value: Vec6
-
-
-class RandomDisturbance(_Windowed):
-    """Gaussian wrench of standard deviation ``std`` (N, N m), redrawn every control period."""
-
-    type: Literal["random"]
-    std: NonNegVec6
-
-
-Disturbance = Annotated[
-    SineDisturbance | StepDisturbance | ConstantDisturbance | RandomDisturbance,
-    Field(discriminator="type"),
-]
-"""One external wrench term; the terms are summed."""
-
-
-class Noise(_Model):
-    """Gaussian measurement noise added to what the controller sees.
-
-    Attributes
-    ----------
-    pose_std : Vec6
-        m and rad, >= 0.
-    velocity_std : Vec6
-        m/s and rad/s, >= 0.
-    """
-
-    pose_std: NonNegVec6 = ZERO6
-    velocity_std: NonNegVec6 = ZERO6
-
-
-class Sensing(_Model):
-    """What the controller measures (:mod:`cdpr_cli.sensing.kernels`).
-
-    ``type: state`` (the default) is the true state plus the ``noise:`` block.
-    ``type: encoders`` measures cable lengths, ``res round((l + offset + n) / res)``,
-    and the controller's pose comes from forward kinematics every control period.
-
-    Attributes
-    ----------
-    type : {"state", "encoders"}
-    resolution : float
-        Encoder resolution, m of cable per count, >= 0 (0: not quantised). Default
-        1e-6 m (the issue's example; GRAB's winches store 5.9e-8 m per count).
-    noise_std : float
-        Gaussian length noise, m, >= 0, redrawn every period (seeded).
-    offset : {"absolute", "relative"}
-        Relative encoders count from an imperfect homing: an unknown constant per
-        cable, N(0, offset_std), drawn once from the seed.
-    offset_std : float
-        m, >= 0; only with ``offset: relative``.
-    delay : int
-        Control periods between a measurement and its use, >= 0 (applies to both types).
-    velocity : {"difference", "jacobian"}
-        Encoders only: the pose rate is the filtered difference of successive FK poses,
-        or the least-squares solution of ``J Xd = l_dot`` from filtered length differences.
-    velocity_cutoff : float or None
-        Cut-off (Hz) of the first-order low-pass on those differences, > 0; ``None``
-        leaves them unfiltered. Default 50 Hz: well above the closed loops' bandwidths
-        (SMC C = 4 /s, CTC wn = 24.5 rad/s, i.e. <= 4 Hz), below the 500 Hz Nyquist rate
-        of a 1 ms period where the quantisation noise of a difference lives.
-    """
-
-    type: Literal["state", "encoders"] = "state"
-    resolution: NonNegFloat = 1.0e-6
-    noise_std: NonNegFloat = 0.0
-    offset: Literal["absolute", "relative"] = "absolute"
-    offset_std: NonNegFloat = 0.0
-    delay: Annotated[Int, Field(ge=0)] = 0
-    velocity: Literal["difference", "jacobian"] = "difference"
-    velocity_cutoff: PosFloat | None = 50.0
-
-    @model_validator(mode="after")
-    def _consistent(self) -> Sensing:
-        if self.offset_std > 0 and self.offset != "relative":
-            raise PydanticCustomError(
-                "sensing_offset", "offset_std applies to `offset: relative` encoders", {})
-        if self.type == "state" and (self.noise_std > 0 or self.offset != "absolute"):
-            raise PydanticCustomError(
-                "sensing_state", "noise_std and offset apply to `type: encoders`; with "
-                "`type: state` use the `noise:` block", {})
-        return self
 
 
 class WorkspaceSpec(_Model):
@@ -1085,7 +144,7 @@ class WorkspaceSpec(_Model):
 
     bounds: Box | None = None
     resolution: PosFloat | PosVec3 = 0.05
-    orientations: Annotated[list[Vec3], Field(min_length=1)] = [(0.0, 0.0, 0.0)]
+    orientations: Annotated[list[Vec3], Field(min_length=1)] = [(0.0, 0.0, 0.0)]  # noqa: RUF012
     wrench_box: NonNegVec6 = ZERO6
     criterion: Literal["wrench_feasible", "wrench_closure"] = "wrench_feasible"
 
@@ -1152,7 +211,7 @@ class Scenario(_Model):
     controller: Controller
     allocator: AllocatorConfig
     simulation: Simulation = Simulation()
-    disturbances: list[Disturbance] = []
+    disturbances: list[Disturbance] = []  # noqa: RUF012
     noise: Noise | None = None
     sensing: Sensing | None = None
     workspace: WorkspaceSpec | None = None
@@ -1297,16 +356,6 @@ def plant_support_problems(scenario: Scenario) -> list[Problem]:
     return problems
 
 
-def _negative_tension(tension: Tension) -> list[Problem]:
-    """Negative lower bounds: a cable can pull but not push, so ``min`` must be >= 0 N."""
-    value = tension.min
-    why = "must be >= 0 N: a cable can pull but not push"
-    if isinstance(value, list):
-        return [(("tension", "min", i), f"{why}, got {v:g} N") for i, v in enumerate(value)
-                if v < 0]
-    return [(("tension", "min"), f"{why}, got {value:g} N")] if value < 0 else []
-
-
 def simulation_problems(scenario: Scenario) -> list[Problem]:
     """Time base problems: a duration that overflows, more than :data:`MAX_SAMPLES`
     samples, or a ``dt`` longer than the whole run (a single sample)."""
@@ -1357,6 +406,18 @@ def workspace_problems(scenario: Scenario) -> list[Problem]:
     return [(("workspace", "resolution"),
              f"the map would have {n:.3g} poses (positions x orientations), more than the "
              f"limit of {WORKSPACE_MAX_POSES:,}; use a coarser resolution or smaller bounds")]
+
+
+def model_classes() -> list[type[BaseModel]]:
+    """Every pydantic model of the scenario schema, module by module in file order."""
+    import sys
+
+    found: list[type[BaseModel]] = []
+    for part in ("fields", "robot", "motion", "control", "simulation", "models"):
+        module = sys.modules[f"cdpr_cli.scenario.{part}"]
+        found += [obj for obj in vars(module).values() if isinstance(obj, type)
+                  and issubclass(obj, BaseModel) and obj.__module__ == module.__name__]
+    return found
 
 
 def problems_of(scenario: Scenario) -> list[Problem]:

@@ -85,9 +85,8 @@ def _describe(defs: dict[str, Any], root: dict[str, Any]) -> None:
     """Add each property's ``Attributes`` text of its model as its description."""
     from cdpr_cli.scenario import models
 
-    for name, obj in vars(models).items():
-        if not (isinstance(obj, type) and issubclass(obj, BaseModel)):
-            continue
+    for obj in models.model_classes():
+        name = obj.__name__
         target = root if obj is models.Scenario else defs.get(name)
         if not isinstance(target, dict):
             continue

@@ -1,0 +1,404 @@
+"""The robot of a scenario: frame, platform, cables and pulleys, cable model, winches,
+tension bounds.
+
+Part of the scenario schema (:mod:`cdpr_cli.scenario.models`); only ``math`` is used,
+never numpy: ``cdpr validate`` must stay fast.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    BeforeValidator,
+    Discriminator,
+    Tag,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from cdpr_cli.scenario.fields import (
+    Float,
+    Mat3,
+    NonNegFloat,
+    PosFloat,
+    PosVec3,
+    Problem,
+    Vec3,
+    _fmt,
+    _Model,
+    _raise_problems,
+)
+
+# --- robot -------------------------------------------------------------------------------------
+
+
+class Box(_Model):
+    """An axis-aligned box, m.
+
+    Attributes
+    ----------
+    min, max : Vec3
+        Opposite corners, ``min < max`` componentwise.
+    """
+
+    min: Vec3
+    max: Vec3
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Box:
+        if not all(a < b for a, b in zip(self.min, self.max, strict=True)):
+            raise PydanticCustomError(
+                "box_order", "box min {lo} must be below max {hi} in every coordinate",
+                {"lo": _fmt(self.min), "hi": _fmt(self.max)},
+            )
+        return self
+
+
+def _inertia_shape(value: Any) -> str:
+    """Discriminate ``[Txx, Tyy, Tzz]`` from a 3x3 list without double error messages."""
+    if isinstance(value, list | tuple) and value and isinstance(value[0], list | tuple):
+        return "matrix"
+    return "diagonal"
+
+
+class Platform(_Model):
+    """The moving platform, a rigid body.
+
+    Attributes
+    ----------
+    mass : float
+        Mass m, kg, > 0.
+    size : Vec3 or None
+        Box edges ``[p, q, r]`` (m) along the platform axes; gives the inertia of eq. (7).
+    inertia : Vec3, 3x3 nested tuple or None
+        Inertia about the centre (of mass) in the platform frame, kg m^2: the diagonal
+        ``[Txx, Tyy, Tzz]`` or a full symmetric positive-definite matrix.
+        Exactly one of ``size`` and ``inertia`` is given.
+    com : Vec3 or None
+        Centre of mass in the platform frame, m; None (the default) is the platform
+        origin. Gravity then has a moment about the origin, and the dynamics, the
+        controller's model and the workspace's required wrench account for it.
+    """
+
+    mass: PosFloat
+    size: PosVec3 | None = None
+    inertia: (
+        Annotated[
+            Annotated[PosVec3, Tag("diagonal")] | Annotated[Mat3, Tag("matrix")],
+            Discriminator(_inertia_shape),
+        ]
+        | None
+    ) = None
+    com: Vec3 | None = None
+
+    @model_validator(mode="after")
+    def _one_of(self) -> Platform:
+        if (self.size is None) == (self.inertia is None):
+            raise PydanticCustomError(
+                "platform_inertia", "give exactly one of `size` (box p, q, r in m) and `inertia`"
+            )
+        matrix = self._matrix()
+        if matrix is not None:
+            _check_spd(matrix)
+        return self
+
+    def _matrix(self) -> tuple[Vec3, Vec3, Vec3] | None:
+        """The full inertia matrix when one was given, else None."""
+        i = self.inertia
+        if i is not None and isinstance(i[0], tuple):
+            return (i[0], i[1], i[2])
+        return None
+
+    def inertia_matrix(self) -> list[list[float]]:
+        """Inertia tensor about the centre, platform frame, kg m^2 (3x3 nested lists).
+
+        From ``size`` it is the solid box of eq. (7): ``Txx = m/12 (q^2 + r^2)``,
+        ``Tyy = m/12 (p^2 + r^2)``, ``Tzz = m/12 (p^2 + q^2)``.
+        """
+        diag: list[float]
+        if self.size is not None:
+            p, q, r = self.size
+            k = self.mass / 12.0
+            diag = [k * (q * q + r * r), k * (p * p + r * r), k * (p * p + q * q)]
+        else:
+            matrix = self._matrix()
+            if matrix is not None:
+                return [[float(v) for v in row] for row in matrix]
+            diag = [float(v) for v in self.inertia or ()]  # type: ignore[arg-type]
+        return [[diag[i] if i == j else 0.0 for j in range(3)] for i in range(3)]
+
+
+def _check_spd(m: tuple[Vec3, Vec3, Vec3]) -> None:
+    """Raise unless ``m`` is symmetric positive definite (Sylvester's criterion)."""
+    scale = max(abs(v) for row in m for v in row) or 1.0
+    if any(abs(m[i][j] - m[j][i]) > 1e-12 * scale for i in range(3) for j in range(i)):
+        raise PydanticCustomError("inertia_matrix", "inertia matrix must be symmetric")
+    d1 = m[0][0]
+    d2 = m[0][0] * m[1][1] - m[0][1] * m[1][0]
+    d3 = (
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    )
+    if not (d1 > 0 and d2 > 0 and d3 > 0):
+        raise PydanticCustomError("inertia_matrix", "inertia matrix must be positive definite")
+
+
+class Pulley(_Model):
+    """A swivel pulley feeding a cable (CASPR's ``base_rotating_pulley``).
+
+    The cable arrives at ``point`` travelling along ``axis``, wraps round a pulley of
+    ``radius`` that swivels about ``axis`` to face the platform point, and leaves it
+    tangentially; the length is the straight part plus the wrapped arc.
+
+    Attributes
+    ----------
+    radius : float
+        m, >= 0 (0 is the ideal cable from ``point``).
+    axis : Vec3
+        Swivel axis, the direction the incoming cable travels in at ``point`` (world frame,
+        normalised; not zero).
+    point : Vec3 or None
+        Where the incoming cable touches the pulley, world frame, m; default the cable's
+        ``base``.
+    """
+
+    radius: NonNegFloat
+    axis: Vec3
+    point: Vec3 | None = None
+
+    @field_validator("axis")
+    @classmethod
+    def _nonzero_axis(cls, axis: Vec3) -> Vec3:
+        if math.hypot(*axis) == 0.0:
+            raise PydanticCustomError("pulley_axis", "pulley axis must not be zero")
+        return axis
+
+
+class Cable(_Model):
+    """One cable.
+
+    Attributes
+    ----------
+    base : Vec3
+        Exit point ``C_i`` on the frame, world frame, m.
+    platform : Vec3
+        Attachment point ``D_i,s`` on the platform, platform frame, m.
+    EA, damping : float or None
+        This cable's axial stiffness (N) and damping (N s), overriding
+        ``robot.cable_model`` (elastic cables only).
+    pulley : Pulley or None
+        A swivel pulley at the exit; None is the ideal cable from ``base``.
+    """
+
+    base: Vec3
+    platform: Vec3
+    EA: PosFloat | None = None
+    damping: NonNegFloat | None = None
+    pulley: Pulley | None = None
+
+
+class CableModel(_Model):
+    """How cables behave (see :mod:`cdpr_cli.plant.elastic`).
+
+    Attributes
+    ----------
+    type : {"ideal", "elastic"}
+        ``ideal``: massless, inextensible, tension-only (the paper). ``elastic``: a
+        tension-only spring-damper on a winch, ``tau = max(0, (EA/L0)(L - L0) +
+        (c/L0)(L_dot - L0_dot))``.
+    EA : float
+        Axial stiffness, N. Default 3.11e6 N: 6 mm Dyneema at E = 110 GPa (IPAnema's
+        cable, WireX ``config/robots/IPAnema.wcrfx``), ``110e9 * pi * 0.003^2``.
+    damping : float
+        c, N s (``c / L0`` in N s/m). Default 300 N s: no measured value was found
+        (cable-models reference); 300 N s is ~2 % of critical damping of a 10 kg
+        platform on one 2 m cable of the default EA.
+    """
+
+    type: Literal["ideal", "elastic"] = "ideal"
+    EA: PosFloat = 3.11e6
+    damping: NonNegFloat = 300.0
+
+
+class Winches(_Model):
+    """The winches of elastic cables (all the same; SI, at the drum).
+
+    Defaults: IPAnema's drive (WireX config, cable-models reference): drum radius 0.1 m,
+    motor inertia 0.001527 kg m^2 through a gear ratio of 3 (0.01374 kg m^2 at the
+    drum), 720 N maximum force (72 N m at the drum), 2 m/s maximum cable speed. The
+    friction values are our assumption (no source found): Coulomb 0.1 N m (1 N of
+    cable tension, 0.5 % of case 1's maximum) and viscous 0.05 N m s/rad.
+
+    Attributes
+    ----------
+    drum_radius : float
+        r, m.
+    inertia : float
+        J, kg m^2.
+    viscous_friction : float
+        N m s/rad.
+    coulomb_friction : float
+        N m, smoothed as ``tanh(theta_dot / coulomb_smoothing)``.
+    coulomb_smoothing : float
+        rad/s (default 0.01: 1 mm/s of cable at r = 0.1 m).
+    torque_max : float
+        N m.
+    speed_max : float
+        Cable speed limit, m/s (the drum's is ``speed_max / r``).
+    tension_kp : float
+        Proportional gain of the tension loop, 1.
+    tension_kd : float or None
+        Tension-rate gain, s; ``None``: damping ratio 0.7 at the initial rest lengths.
+    locked : bool
+        Brakes on: the drums do not turn (L0 constant).
+    """
+
+    drum_radius: PosFloat = 0.1
+    inertia: PosFloat = 0.01374
+    viscous_friction: NonNegFloat = 0.05
+    coulomb_friction: NonNegFloat = 0.1
+    coulomb_smoothing: PosFloat = 0.01
+    torque_max: PosFloat = 72.0
+    speed_max: PosFloat = 2.0
+    tension_kp: NonNegFloat = 1.0
+    tension_kd: NonNegFloat | None = None
+    locked: bool = False
+
+
+def _tension_shape(value: Any) -> str:
+    return "list" if isinstance(value, list | tuple) else "scalar"
+
+
+TensionValue = Annotated[
+    Annotated[Float, Tag("scalar")] | Annotated[list[Float], Tag("list")],
+    Discriminator(_tension_shape),
+]
+
+
+class Tension(_Model):
+    """Cable tension bounds, N.
+
+    Attributes
+    ----------
+    min, max : float or list of float
+        One value for every cable, or one value per cable; ``min < max`` per cable.
+    """
+
+    min: TensionValue
+    max: TensionValue
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Tension:
+        # Per-cable lists are checked in Robot, which knows the number of cables.
+        if isinstance(self.min, float) and isinstance(self.max, float) and self.min >= self.max:
+            raise PydanticCustomError(
+                "tension_order", "tension min ({lo} N) must be below max ({hi} N)",
+                {"lo": self.min, "hi": self.max},
+            )
+        return self
+
+    def bounds(self, n_cables: int) -> tuple[list[float], list[float]]:
+        """Per-cable ``(min, max)`` lists of length ``n_cables``, N."""
+
+        def expand(v: float | list[float]) -> list[float]:
+            return list(v) if isinstance(v, list) else [float(v)] * n_cables
+
+        return expand(self.min), expand(self.max)
+
+
+def _frame_box(value: Any) -> Any:
+    """``[m, n, k]`` is the paper's box ``[0, m] x [0, n] x [0, k]`` (origin at C4)."""
+    if isinstance(value, list | tuple):
+        return {"min": [0.0, 0.0, 0.0], "max": value}
+    return value
+
+
+class Robot(_Model):
+    """Geometry and limits of the robot.
+
+    Attributes
+    ----------
+    frame : Box or None
+        Workspace box (m); the run stops as ``diverged`` when the platform centre leaves it.
+        YAML also accepts ``[m, n, k]`` for ``[0, m] x [0, n] x [0, k]``.
+    platform : Platform
+    cables : list of Cable
+        At least 6 (six degrees of freedom).
+    tension : Tension
+    cable_model : CableModel
+        Default ideal cables.
+    winches : Winches or None
+        Required with elastic cables, refused with ideal ones.
+    """
+
+    frame: Annotated[Box | None, BeforeValidator(_frame_box)] = None
+    platform: Platform
+    cables: list[Cable]
+    tension: Tension
+    cable_model: CableModel = CableModel()
+    winches: Winches | None = None
+
+    @field_validator("cables")
+    @classmethod
+    def _enough(cls, cables: list[Cable]) -> list[Cable]:
+        if len(cables) < 6:
+            raise PydanticCustomError(
+                "too_few_cables",
+                "a 6-DOF platform needs at least 6 cables, got {n}", {"n": len(cables)},
+            )
+        return cables
+
+    @model_validator(mode="after")
+    def _per_cable(self) -> Robot:
+        n = len(self.cables)
+        problems: list[Problem] = []
+        for key in ("min", "max"):
+            value = getattr(self.tension, key)
+            if isinstance(value, list) and len(value) != n:
+                problems.append(((("tension", key)),
+                                 f"must have one value per cable ({n}), got {len(value)}"))
+        if not problems:
+            lo, hi = self.tension.bounds(n)
+            for i, (a, b) in enumerate(zip(lo, hi, strict=True)):
+                if a >= b:
+                    problems.append((("tension",),
+                                     f"cable {i}: tension min ({a:g} N) must be below max "
+                                     f"({b:g} N)"))
+        elastic = self.cable_model.type == "elastic"
+        if elastic and self.winches is None:
+            problems.append((("winches",), "elastic cables need `winches` (drum_radius, "
+                             "inertia, ...; `{}` takes the documented defaults)"))
+        if not elastic and self.winches is not None:
+            problems.append((("winches",), "winches are only used with elastic cables "
+                             "(cable_model: {type: elastic})"))
+        if not elastic:
+            for i, cable in enumerate(self.cables):
+                for key in ("EA", "damping"):
+                    if getattr(cable, key) is not None:
+                        problems.append((("cables", i, key),
+                                         f"{key} is only used with elastic cables"))
+            problems += _negative_tension(self.tension)
+        if problems:
+            _raise_problems(problems)
+        return self
+
+    @property
+    def n_cables(self) -> int:
+        """Number of cables m."""
+        return len(self.cables)
+
+
+
+
+def _negative_tension(tension: Tension) -> list[Problem]:
+    """Negative lower bounds: a cable can pull but not push, so ``min`` must be >= 0 N."""
+    value = tension.min
+    why = "must be >= 0 N: a cable can pull but not push"
+    if isinstance(value, list):
+        return [(("tension", "min", i), f"{why}, got {v:g} N") for i, v in enumerate(value)
+                if v < 0]
+    return [(("tension", "min"), f"{why}, got {value:g} N")] if value < 0 else []

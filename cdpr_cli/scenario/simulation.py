@@ -1,0 +1,204 @@
+"""How a scenario is simulated: time step and limits, disturbances, noise, sensing.
+
+Part of the scenario schema (:mod:`cdpr_cli.scenario.models`); only ``math`` is used,
+never numpy: ``cdpr validate`` must stay fast.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import (
+    AfterValidator,
+    Field,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from cdpr_cli.scenario.control import (
+    _plant_model,
+)
+from cdpr_cli.scenario.fields import (
+    MAX_SUBSTEPS,
+    ZERO6,
+    Float,
+    Int,
+    NonNegFloat,
+    NonNegVec6,
+    PosFloat,
+    Vec6,
+    _Model,
+)
+
+
+class Limits(_Model):
+    """Tracking errors beyond which a run stops as ``diverged``.
+
+    The defaults are far above any run that tracks (the shipped cases stay below
+    1e-2 m and 1e-2 rad even with disturbances and noise) and far below what a
+    platform that tumbles, falls or is left behind by its reference reaches within
+    a fraction of a second (such runs grow to metres and tens of radians).
+
+    Attributes
+    ----------
+    position_error : float
+        Largest ``|p - p_ref|`` (Euclidean, m), > 0; default 0.25 m.
+    orientation_error : float
+        Largest ``|phi_a - phi_a,ref|`` over the three angles, rad, > 0; default 0.5
+        rad (29 degrees).
+    """
+
+    position_error: PosFloat = 0.25
+    orientation_error: PosFloat = 0.5
+
+
+class Simulation(_Model):
+    """Time stepping.
+
+    Attributes
+    ----------
+    dt : float
+        Control period, s, > 0.
+    duration : float or None
+        Simulated time, s, > 0; ``None`` is the trajectory's length.
+    integrator : {"rk4"}
+    substeps : int
+        Plant RK4 steps per control period, >= 1.
+    model : str
+        Plant dynamics, a name of :mod:`cdpr_cli.plant.registry`: ``paper`` (eq. 2/7)
+        or ``rigid_body`` (exact Newton-Euler).
+    limits : Limits
+        Tracking errors that end the run as ``diverged``.
+    """
+
+    dt: PosFloat = 0.001
+    duration: PosFloat | None = None
+    integrator: Literal["rk4"] = "rk4"
+    substeps: Annotated[Int, Field(ge=1, le=MAX_SUBSTEPS)] = 1
+    model: Annotated[str, AfterValidator(_plant_model)] = "paper"
+    limits: Limits = Limits()
+
+
+# --- disturbances, noise, workspace ------------------------------------------------------------
+
+
+class _Windowed(_Model):
+    """A disturbance term active for ``start <= t < stop`` (s); ``stop=None`` is forever."""
+
+    start: Float = 0.0
+    stop: Float | None = None
+
+    @model_validator(mode="after")
+    def _window(self) -> _Windowed:
+        if self.stop is not None and self.stop <= self.start:
+            raise PydanticCustomError(
+                "window_order", "stop ({stop} s) must be after start ({start} s)",
+                {"stop": self.stop, "start": self.start},
+            )
+        return self
+
+
+class SineDisturbance(_Windowed):
+    """``amplitude * sin(2 pi frequency t + phase)``, world-frame wrench [F; M] (N, N m)."""
+
+    type: Literal["sine"]
+    amplitude: Vec6
+    frequency: NonNegFloat
+    phase: Float = 0.0
+
+
+class StepDisturbance(_Windowed):
+    """``value`` (N, N m) for ``t >= at`` (s)."""
+
+    type: Literal["step"]
+    at: NonNegFloat
+    value: Vec6
+
+
+class ConstantDisturbance(_Windowed):
+    """``value`` (N, N m) throughout its window."""
+
+    type: Literal["constant"]
+    value: Vec6
+
+
+class RandomDisturbance(_Windowed):
+    """Gaussian wrench of standard deviation ``std`` (N, N m), redrawn every control period."""
+
+    type: Literal["random"]
+    std: NonNegVec6
+
+
+Disturbance = Annotated[
+    SineDisturbance | StepDisturbance | ConstantDisturbance | RandomDisturbance,
+    Field(discriminator="type"),
+]
+"""One external wrench term; the terms are summed."""
+
+
+class Noise(_Model):
+    """Gaussian measurement noise added to what the controller sees.
+
+    Attributes
+    ----------
+    pose_std : Vec6
+        m and rad, >= 0.
+    velocity_std : Vec6
+        m/s and rad/s, >= 0.
+    """
+
+    pose_std: NonNegVec6 = ZERO6
+    velocity_std: NonNegVec6 = ZERO6
+
+
+class Sensing(_Model):
+    """What the controller measures (:mod:`cdpr_cli.sensing.kernels`).
+
+    ``type: state`` (the default) is the true state plus the ``noise:`` block.
+    ``type: encoders`` measures cable lengths, ``res round((l + offset + n) / res)``,
+    and the controller's pose comes from forward kinematics every control period.
+
+    Attributes
+    ----------
+    type : {"state", "encoders"}
+    resolution : float
+        Encoder resolution, m of cable per count, >= 0 (0: not quantised). Default
+        1e-6 m (the issue's example; GRAB's winches store 5.9e-8 m per count).
+    noise_std : float
+        Gaussian length noise, m, >= 0, redrawn every period (seeded).
+    offset : {"absolute", "relative"}
+        Relative encoders count from an imperfect homing: an unknown constant per
+        cable, N(0, offset_std), drawn once from the seed.
+    offset_std : float
+        m, >= 0; only with ``offset: relative``.
+    delay : int
+        Control periods between a measurement and its use, >= 0 (applies to both types).
+    velocity : {"difference", "jacobian"}
+        Encoders only: the pose rate is the filtered difference of successive FK poses,
+        or the least-squares solution of ``J Xd = l_dot`` from filtered length differences.
+    velocity_cutoff : float or None
+        Cut-off (Hz) of the first-order low-pass on those differences, > 0; ``None``
+        leaves them unfiltered. Default 50 Hz: well above the closed loops' bandwidths
+        (SMC C = 4 /s, CTC wn = 24.5 rad/s, i.e. <= 4 Hz), below the 500 Hz Nyquist rate
+        of a 1 ms period where the quantisation noise of a difference lives.
+    """
+
+    type: Literal["state", "encoders"] = "state"
+    resolution: NonNegFloat = 1.0e-6
+    noise_std: NonNegFloat = 0.0
+    offset: Literal["absolute", "relative"] = "absolute"
+    offset_std: NonNegFloat = 0.0
+    delay: Annotated[Int, Field(ge=0)] = 0
+    velocity: Literal["difference", "jacobian"] = "difference"
+    velocity_cutoff: PosFloat | None = 50.0
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Sensing:
+        if self.offset_std > 0 and self.offset != "relative":
+            raise PydanticCustomError(
+                "sensing_offset", "offset_std applies to `offset: relative` encoders", {})
+        if self.type == "state" and (self.noise_std > 0 or self.offset != "absolute"):
+            raise PydanticCustomError(
+                "sensing_state", "noise_std and offset apply to `type: encoders`; with "
+                "`type: state` use the `noise:` block", {})
+        return self
