@@ -24,24 +24,22 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdpr_cli.model.rotation import rzyx_entries
+
 FloatArray = NDArray[np.float64]
+
+
+_entries = numba.njit(cache=True, inline="always")(rzyx_entries)
 
 
 @numba.njit(cache=True, fastmath=False)
 def rotation_into(phi: FloatArray, R: FloatArray) -> None:
     """Write the rotation matrix of eq. (4) for Euler angles ``phi`` (rad) into ``R`` (3x3)."""
-    cx, sx = np.cos(phi[0]), np.sin(phi[0])
-    cy, sy = np.cos(phi[1]), np.sin(phi[1])
-    cz, sz = np.cos(phi[2]), np.sin(phi[2])
-    R[0, 0] = cz * cy
-    R[0, 1] = cz * sy * sx - sz * cx
-    R[0, 2] = cz * sy * cx + sz * sx
-    R[1, 0] = sz * cy
-    R[1, 1] = sz * sy * sx + cz * cx
-    R[1, 2] = sz * sy * cx - cz * sx
-    R[2, 0] = -sy
-    R[2, 1] = cy * sx
-    R[2, 2] = cy * cx
+    rows = _entries(np.cos(phi[0]), np.sin(phi[0]), np.cos(phi[1]), np.sin(phi[1]),
+                    np.cos(phi[2]), np.sin(phi[2]))
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = rows[i][j]
 
 
 @numba.njit(cache=True)

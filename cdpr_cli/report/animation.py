@@ -65,20 +65,15 @@ def rotation_matrices(angles: FloatArray) -> FloatArray:
     ndarray, shape (F, 3, 3)
         Rotation from the platform frame to the world frame.
     """
+    from cdpr_cli.model.rotation import rzyx_entries
+
     a = np.asarray(angles, dtype=np.float64)
-    cx, sx = np.cos(a[:, 0]), np.sin(a[:, 0])
-    cy, sy = np.cos(a[:, 1]), np.sin(a[:, 1])
-    cz, sz = np.cos(a[:, 2]), np.sin(a[:, 2])
+    c, s = np.cos(a), np.sin(a)
+    rows = rzyx_entries(c[:, 0], s[:, 0], c[:, 1], s[:, 1], c[:, 2], s[:, 2])
     R = np.empty((a.shape[0], 3, 3))
-    R[:, 0, 0] = cz * cy
-    R[:, 0, 1] = cz * sy * sx - sz * cx
-    R[:, 0, 2] = cz * sy * cx + sz * sx
-    R[:, 1, 0] = sz * cy
-    R[:, 1, 1] = sz * sy * sx + cz * cx
-    R[:, 1, 2] = sz * sy * cx - cz * sx
-    R[:, 2, 0] = -sy
-    R[:, 2, 1] = cy * sx
-    R[:, 2, 2] = cy * cx
+    for i in range(3):
+        for j in range(3):
+            R[:, i, j] = rows[i][j]
     return R
 
 

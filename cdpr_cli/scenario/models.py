@@ -241,14 +241,11 @@ class Scenario(_Model):
 
 def rotation_matrix(phi_x: float, phi_y: float, phi_z: float) -> list[list[float]]:
     """``R = Rz(phi_z) Ry(phi_y) Rx(phi_x)`` of eq. (4) (angles in rad), nested lists."""
-    cx, sx = math.cos(phi_x), math.sin(phi_x)
-    cy, sy = math.cos(phi_y), math.sin(phi_y)
-    cz, sz = math.cos(phi_z), math.sin(phi_z)
-    return [
-        [cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
-        [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
-        [-sy, cy * sx, cy * cx],
-    ]
+    from cdpr_cli.model.rotation import rzyx_entries
+
+    rows = rzyx_entries(math.cos(phi_x), math.sin(phi_x), math.cos(phi_y), math.sin(phi_y),
+                        math.cos(phi_z), math.sin(phi_z))
+    return [list(row) for row in rows]
 
 
 def cable_problems(robot: Robot, initial: Initial) -> list[Problem]:

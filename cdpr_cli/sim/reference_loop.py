@@ -62,13 +62,10 @@ _OUT_OF_BOUNDS = 4
 
 def rotation(phi: FloatArray) -> FloatArray:
     """``R = Rz(phi_z) Ry(phi_y) Rx(phi_x)`` (eq. 4) for ``phi = [phi_x, phi_y, phi_z]`` (rad)."""
-    cx, sx = np.cos(phi[0]), np.sin(phi[0])
-    cy, sy = np.cos(phi[1]), np.sin(phi[1])
-    cz, sz = np.cos(phi[2]), np.sin(phi[2])
-    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])
-    Ry = np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]])
-    Rz = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
-    return Rz @ Ry @ Rx
+    from cdpr_cli.model.rotation import rzyx_entries
+
+    c, s = np.cos(phi), np.sin(phi)
+    return np.array(rzyx_entries(c[0], s[0], c[1], s[1], c[2], s[2]))
 
 
 def cross(a: FloatArray, b: FloatArray) -> FloatArray:
