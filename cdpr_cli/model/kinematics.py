@@ -31,6 +31,8 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.allocation._linalg import cholesky_solve
+
 from cdpr_cli.model.geometry import (
     _pulley_cable,
     cable_lengths_pulley_into,
@@ -153,15 +155,8 @@ def _cholesky_solve(N: FloatArray, b: FloatArray, x: FloatArray) -> bool:
                 t -= N[i, k] * N[j, k]
             N[i, j] = t / djj
     for i in range(n):
-        s = b[i]
-        for k in range(i):
-            s -= N[i, k] * x[k]
-        x[i] = s / N[i, i]
-    for i in range(n - 1, -1, -1):
-        s = x[i]
-        for k in range(i + 1, n):
-            s -= N[k, i] * x[k]
-        x[i] = s / N[i, i]
+        x[i] = b[i]
+    cholesky_solve(N, n, x)
     return True
 
 
