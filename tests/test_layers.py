@@ -13,7 +13,7 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "cdpr_cli"
 
-BASE = {"errors", "registry", "plugins", "compose", "_clock", "versions", "bundled",
+BASE = {"errors", "registry", "plugins", "compose", "cache", "_clock", "versions", "bundled",
         "trajectory", "__init__"}
 """Top-level modules everything may use (they import only each other)."""
 
@@ -24,7 +24,7 @@ LAYERS: list[set[str]] = [
     {"scenario"},
     {"sim"},
     {"study", "report", "workspace", "importers"},
-    {"cli", "docs", "__main__"},
+    {"cli", "docs", "__main__", "api", "results", "kinematics"},
 ]
 """Bottom to top. A part may import its own layer's parts (one way only) and any below."""
 
