@@ -32,7 +32,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cdpr_cli.allocation._linalg import cholesky_solve
-
 from cdpr_cli.model.geometry import (
     _pulley_cable,
     cable_lengths_pulley_into,
