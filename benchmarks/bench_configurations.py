@@ -81,65 +81,68 @@ def main() -> int:
                             capture_output=True).stdout.strip()
     print(f"load average {os.getloadavg()}; commit {commit}", flush=True)
     report: dict[str, Any] = {}
-    with tempfile.TemporaryDirectory() as tmp:
-        t = Path(tmp)
-        old = t / "old"
+    # the baseline's worktree and both warm caches persist in benchmarks/out/ (ignored by
+    # git), so that a second run does not compile again; compile times use fresh caches
+    keep = ROOT / "benchmarks" / "out" / "configurations"
+    old = keep / f"worktree-{BASELINE}"
+    if not (old / "cdpr_cli").is_dir():
+        shutil.rmtree(old, ignore_errors=True)
+        subprocess.run(["git", "worktree", "prune"], cwd=ROOT, check=True)
         subprocess.run(["git", "worktree", "add", "--detach", str(old), BASELINE], cwd=ROOT,
                        check=True, capture_output=True)
-        try:
-            cache_old, cache_new = t / "cache-old", t / "cache-new"
-            plugin = t / "plugin-site"
-            subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
-                            "--no-build-isolation", "--target", str(plugin),
-                            str(ROOT / "examples" / "plugins")], check=True)
-            penv = {"PYTHONPATH": f"{ROOT}{os.pathsep}{plugin}"}
-            cases: dict[str, tuple[Path, list[str], Path, dict[str, str] | None]] = {
-                "old loop (5c2ce35), paper + bvls": (old, [CASE1, *LONG], cache_old, None),
-                "paper + bvls": (ROOT, [CASE1, *LONG], cache_new, None),
-                "rigid_body + bvls": (ROOT, [CASE1, *LONG, "--set",
-                                             "simulation.model=rigid_body"], cache_new, None),
-                "encoders (FK) + bvls": (ROOT, [CASE1, *LONG, "--set",
-                                                "sensing={type: encoders}"], cache_new, None),
-                "elastic, 4 substeps": (ROOT, [CASE1, *LONG, "--set",
-                                               "robot.cable_model={type: elastic}", "--set",
-                                               "robot.winches={}", "--set",
-                                               "simulation.substeps=4"], cache_new, None),
-                "nullspace (built-in)": (ROOT, [CASE1, *LONG, "-a", "nullspace"], cache_new,
-                                         None),
-                "nullspace (plugin copy)": (ROOT, [CASE1, *LONG, "-a", "example_nullspace"],
-                                            cache_new, penv),
-            }
-            rates: dict[str, list[float]] = {k: [] for k in cases}
-            for tree, a, cache, env in cases.values():  # warm every cache once
-                steps_per_s(tree, a, cache, t / "warm.h5", env)
-            for rep in range(args.repeats):
-                for name, (tree, a, cache, env) in cases.items():
-                    rates[name].append(steps_per_s(tree, a, cache, t / f"{rep}.h5", env))
-                print(f"repeat {rep + 1}/{args.repeats} done", flush=True)
-            # same results as the old loop
-            steps_per_s(old, [CASE1], cache_old, t / "old.h5")
-            steps_per_s(ROOT, [CASE1], cache_new, t / "new.h5")
-            import h5py
+    with tempfile.TemporaryDirectory() as tmp:
+        t = Path(tmp)
+        cache_old, cache_new = keep / "cache-old", keep / "cache-new"
+        plugin = t / "plugin-site"
+        subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
+                        "--no-build-isolation", "--target", str(plugin),
+                        str(ROOT / "examples" / "plugins")], check=True)
+        penv = {"PYTHONPATH": f"{ROOT}{os.pathsep}{plugin}"}
+        cases: dict[str, tuple[Path, list[str], Path, dict[str, str] | None]] = {
+            "old loop (5c2ce35), paper + bvls": (old, [CASE1, *LONG], cache_old, None),
+            "paper + bvls": (ROOT, [CASE1, *LONG], cache_new, None),
+            "rigid_body + bvls": (ROOT, [CASE1, *LONG, "--set",
+                                         "simulation.model=rigid_body"], cache_new, None),
+            "encoders (FK) + bvls": (ROOT, [CASE1, *LONG, "--set",
+                                            "sensing={type: encoders}"], cache_new, None),
+            "elastic, 4 substeps": (ROOT, [CASE1, *LONG, "--set",
+                                           "robot.cable_model={type: elastic}", "--set",
+                                           "robot.winches={}", "--set",
+                                           "simulation.substeps=4"], cache_new, None),
+            "nullspace (built-in)": (ROOT, [CASE1, *LONG, "-a", "nullspace"], cache_new,
+                                     None),
+            "nullspace (plugin copy)": (ROOT, [CASE1, *LONG, "-a", "example_nullspace"],
+                                        cache_new, penv),
+        }
+        rates: dict[str, list[float]] = {k: [] for k in cases}
+        for tree, a, cache, env in cases.values():  # warm every cache once
+            steps_per_s(tree, a, cache, t / "warm.h5", env)
+        for rep in range(args.repeats):
+            for name, (tree, a, cache, env) in cases.items():
+                rates[name].append(steps_per_s(tree, a, cache, t / f"{rep}.h5", env))
+            print(f"repeat {rep + 1}/{args.repeats} done", flush=True)
+        report["loop"] = {k: spread(v) for k, v in rates.items()}
+        print(json.dumps({k: v["median"] for k, v in report["loop"].items()}), flush=True)
+        # same results as the old loop
+        steps_per_s(old, [CASE1], cache_old, t / "old.h5")
+        steps_per_s(ROOT, [CASE1], cache_new, t / "new.h5")
+        import h5py
 
-            with h5py.File(t / "old.h5") as f, h5py.File(t / "new.h5") as g:
-                same = all(np.array_equal(f[k][()], g[k][()]) for k in
-                           ("pose", "velocity", "tension_requested", "tension_applied", "wrench"))
-            report["loop"] = {k: spread(v) for k, v in rates.items()}
-            report["bit_identical_to_old_loop"] = same
-            # compile: a fresh cache, first and second configuration
-            fresh = t / "cache-fresh"
-            _, first = cdpr(ROOT, ["run", CASE1, "-o", str(t / "c1.h5"), "-q"], fresh)
-            _, second = cdpr(ROOT, ["run", CASE1, "--set", "simulation.model=rigid_body",
-                                    "-a", "nullspace", "-o", str(t / "c2.h5"), "-q"], fresh)
-            _, old_first = cdpr(old, ["run", CASE1, "-o", str(t / "c0.h5"), "-q"],
-                                t / "cache-old-fresh")
-            report["compile_user_cpu_s"] = {"first run, case 1": first,
-                                            "second configuration (rigid_body + nullspace)":
-                                            second, "old loop (5c2ce35), first run": old_first}
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT,
-                           capture_output=True)
-            shutil.rmtree(old, ignore_errors=True)
+        with h5py.File(t / "old.h5") as f, h5py.File(t / "new.h5") as g:
+            same = all(np.array_equal(f[k][()], g[k][()]) for k in
+                       ("state/pose", "state/velocity", "tension/requested",
+                        "tension/applied", "control/wrench"))
+        report["bit_identical_to_old_loop"] = same
+        # compile: a fresh cache, first and second configuration
+        fresh = t / "cache-fresh"
+        _, first = cdpr(ROOT, ["run", CASE1, "-o", str(t / "c1.h5"), "-q"], fresh)
+        _, second = cdpr(ROOT, ["run", CASE1, "--set", "simulation.model=rigid_body",
+                                "-a", "nullspace", "-o", str(t / "c2.h5"), "-q"], fresh)
+        _, old_first = cdpr(old, ["run", CASE1, "-o", str(t / "c0.h5"), "-q"],
+                            t / "cache-old-fresh")
+        report["compile_user_cpu_s"] = {"first run, case 1": first,
+                                        "second configuration (rigid_body + nullspace)":
+                                        second, "old loop (5c2ce35), first run": old_first}
     base = report["loop"]["old loop (5c2ce35), paper + bvls"]["median"]
     print("\n| configuration | steps/s median [min-max] | vs old loop |")
     print("|---|---:|---:|")

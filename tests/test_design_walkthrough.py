@@ -48,5 +48,5 @@ def test_adding_an_allocator_is_one_module_and_one_registry_line(tmp_path: Path)
         assert f.attrs["allocator"] == "my_method"
         lo = f["robot/tension_min"][()]
         # the method clips its reference (0 N, PinvOptions has none) to the bounds: lo
-        np.testing.assert_array_equal(f["tension_requested"][()],
-                                      np.broadcast_to(lo, f["tension_requested"].shape))
+        np.testing.assert_array_equal(f["tension/requested"][()],
+                                      np.broadcast_to(lo, f["tension/requested"].shape))

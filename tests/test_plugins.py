@@ -59,12 +59,12 @@ def test_example_plugins_run_in_the_loop_like_their_built_in_twins(site: Path,
         assert r.returncode == 0, r.stderr
     with h5py.File(tmp_path / "plugin.h5") as f, h5py.File(tmp_path / "builtin.h5") as g:
         assert f.attrs["allocator"] == "example_nullspace"
-        np.testing.assert_allclose(f["tension_requested"][()], g["tension_requested"][()],
+        np.testing.assert_allclose(f["tension/requested"][()], g["tension/requested"][()],
                                    rtol=1e-9, atol=1e-9)
-        np.testing.assert_allclose(f["pose"][()], g["pose"][()], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(f["state/pose"][()], g["state/pose"][()], rtol=0, atol=1e-9)
     with h5py.File(tmp_path / "pd.h5") as f, h5py.File(tmp_path / "ctc.h5") as g:
         assert f.attrs["controller"] == "example_pd"
-        np.testing.assert_allclose(f["wrench"][()], g["wrench"][()], rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(f["control/wrench"][()], g["control/wrench"][()], rtol=1e-12, atol=1e-9)
     r = _cdpr(site, "compare", "case1", "--allocators", "bvls,example_nullspace", *SHORT,
               "-o", "rep", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
