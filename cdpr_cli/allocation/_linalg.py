@@ -142,6 +142,23 @@ def minnorm_from_wide_qr(R: FloatArray, V: FloatArray, beta: FloatArray, perm: I
     apply_q(V, beta, nr, nc, w)
 
 
+@numba.njit(cache=True, inline="always")
+def normal_equations_into(A: FloatArray, b: FloatArray, G: FloatArray, c: FloatArray) -> None:
+    """The Gram matrix ``G = A^T A`` (both triangles) and ``c = A^T b`` of ``A`` (r, n)."""
+    nr, nc = A.shape
+    for ca in range(nc):
+        s = 0.0
+        for r in range(nr):
+            s += A[r, ca] * b[r]
+        c[ca] = s
+        for cb in range(ca + 1):
+            s = 0.0
+            for r in range(nr):
+                s += A[r, ca] * A[r, cb]
+            G[ca, cb] = s
+            G[cb, ca] = s
+
+
 @numba.njit(cache=True, error_model="numpy")
 def cholesky_solve(L: FloatArray, n: int, z: FloatArray) -> None:
     """``z <- (L L^T)^-1 z`` for the lower-triangular ``L[:n, :n]``."""

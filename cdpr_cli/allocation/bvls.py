@@ -35,6 +35,7 @@ from cdpr_cli.allocation._linalg import (
     make_lsq_work,
     minnorm_from_wide_qr,
     minnorm_lstsq,
+    normal_equations_into,
 )
 from cdpr_cli.allocation.status import (
     RESIDUAL_RTOL,
@@ -182,17 +183,7 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
     # namedtuple fields are read once: every attribute access costs a refcount pair
     onb, cols = wk.ivec[ONB], wk.ivec[COLS]
     z, g, G, c = wk.vec[Z], wk.vec[GRAD], wk.mat[GRAM], wk.vec[WTU]
-    for ca in range(m):  # Gram matrix and W^T U for the normal-equation solves
-        s = 0.0
-        for r in range(p):
-            s += W[r, ca] * U[r]
-        c[ca] = s
-        for cb in range(ca + 1):
-            s = 0.0
-            for r in range(p):
-                s += W[r, ca] * W[r, cb]
-            G[ca, cb] = s
-            G[cb, ca] = s
+    normal_equations_into(W, U, G, c)  # for the normal-equation solves
     # start: clipped minimum-norm least-squares point, then shrink the free set
     # until the least-squares point on it is within bounds (SciPy's initialisation)
     for j in range(m):

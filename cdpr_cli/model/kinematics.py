@@ -31,7 +31,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.allocation._linalg import cholesky_solve
+from cdpr_cli.allocation._linalg import cholesky_solve, normal_equations_into
 from cdpr_cli.model.geometry import (
     _pulley_cable,
     cable_lengths_pulley_into,
@@ -216,18 +216,11 @@ def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
     while it < max_iter and status != FK_CONVERGED:
         it += 1
         # normal equations N = J^T J (+ mu I), g = J^T r
+        for i in range(m):
+            Lt[i] = L[i] - lengths[i]  # the residual r (Lt is free until the trial point)
+        normal_equations_into(J, Lt, N, g)
         dmax = 0.0
         for a in range(6):
-            s = 0.0
-            for i in range(m):
-                s += J[i, a] * (L[i] - lengths[i])
-            g[a] = s
-            for b in range(a + 1):
-                s = 0.0
-                for i in range(m):
-                    s += J[i, a] * J[i, b]
-                N[a, b] = s
-                N[b, a] = s
             dmax = max(dmax, N[a, a])
         # stationary point (MINPACK's gtol test: cosine between r and every column of J)
         stationary = True
@@ -319,18 +312,7 @@ def velocity_from_rates_into(J: FloatArray, rates: FloatArray, out: FloatArray,
     and ``g`` (6,) are scratch. Returns False (and leaves ``out`` alone) when J has
     rank < 6.
     """
-    m = J.shape[0]
-    for a in range(6):
-        s = 0.0
-        for i in range(m):
-            s += J[i, a] * rates[i]
-        g[a] = s
-        for b in range(a + 1):
-            s = 0.0
-            for i in range(m):
-                s += J[i, a] * J[i, b]
-            N[a, b] = s
-            N[b, a] = s
+    normal_equations_into(J, rates, N, g)
     return _cholesky_solve(N, g, out)
 
 

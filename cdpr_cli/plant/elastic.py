@@ -48,12 +48,11 @@ from cdpr_cli.plant.base import Plant, Rk4Work
 from cdpr_cli.plant.registry import IDEAL, RIGID_BODY
 from cdpr_cli.plant.rigid_body import (
     angular_velocity_into,
-    euler_from_rotation_into,
-    euler_rates_into,
+    normalise_quaternion,
+    pose_from_state_into,
     pose_of_state_into,
-    quaternion_from_euler_into,
     rhs_given_w,
-    rotation_from_quaternion_into,
+    state_from_pose_into,
 )
 
 FloatArray = NDArray[np.float64]
@@ -194,11 +193,7 @@ def elastic_step(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau_d:
     z, zs, k, winch = wk.z, wk.zs, wk.kz, wk.winch
     rigid = plant.model == RIGID_BODY
     if rigid:
-        for a in range(3):
-            z[a] = X[a]
-            z[7 + a] = V[a]
-        quaternion_from_euler_into(X[3:6], z[3:7])
-        angular_velocity_into(X[3:6], V[3:6], z[10:13])
+        state_from_pose_into(X, V, z)
     else:
         for a in range(6):
             z[a] = X[a]
@@ -216,17 +211,9 @@ def elastic_step(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau_d:
         for a in range(n):
             z[a] += h / 6.0 * (k[0, a] + 2.0 * k[1, a] + 2.0 * k[2, a] + k[3, a])
         if rigid:
-            nq = np.sqrt(z[3] * z[3] + z[4] * z[4] + z[5] * z[5] + z[6] * z[6])
-            for a in range(3, 7):
-                z[a] /= nq
+            normalise_quaternion(z)
     if rigid:
-        R = wk.R
-        rotation_from_quaternion_into(z[3:7], R)
-        euler_from_rotation_into(R, X[3:6], X[3:6])
-        for a in range(3):
-            X[a] = z[a]
-            V[a] = z[7 + a]
-        euler_rates_into(X[3:6], z[10:13], V[3:6])
+        pose_from_state_into(z, X, V, wk.R)
     else:
         for a in range(6):
             X[a] = z[a]

@@ -163,16 +163,42 @@ def rhs_given_w(plant: Plant, y: FloatArray, tau: FloatArray, H: FloatArray, W: 
 
 
 @numba.njit(cache=True, inline="always")
-def rigid_body_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray,
-                    H: FloatArray, dt: float, substeps: int, wk: Rk4Work) -> None:
-    """Advance pose ``X`` (m, rad) and its derivative ``V`` by ``dt`` (s) in ``substeps``
-    RK4 steps of the Newton-Euler equations; ``tau`` (N) and ``H`` (N, N m) held."""
-    y, ys, k = wk.y, wk.ys, wk.ky
+def state_from_pose_into(X: FloatArray, V: FloatArray, y: FloatArray) -> None:
+    """The integrator state ``y[:13] = [x, q, v, omega]`` of pose ``X`` and its rate ``V``."""
     for a in range(3):
         y[a] = X[a]
         y[7 + a] = V[a]
     quaternion_from_euler_into(X[3:6], y[3:7])
     angular_velocity_into(X[3:6], V[3:6], y[10:13])
+
+
+@numba.njit(cache=True, inline="always")
+def normalise_quaternion(y: FloatArray) -> None:
+    """Back to a unit quaternion ``y[3:7]`` after an integration step."""
+    n = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
+    for a in range(3, 7):
+        y[a] /= n
+
+
+@numba.njit(cache=True, inline="always")
+def pose_from_state_into(y: FloatArray, X: FloatArray, V: FloatArray, R: FloatArray) -> None:
+    """Pose ``X`` (Euler angles nearest the previous ones in ``X``) and rate ``V`` of the
+    state ``y[:13]``; ``R`` (3, 3) is scratch."""
+    rotation_from_quaternion_into(y[3:7], R)
+    euler_from_rotation_into(R, X[3:6], X[3:6])
+    for a in range(3):
+        X[a] = y[a]
+        V[a] = y[7 + a]
+    euler_rates_into(X[3:6], y[10:13], V[3:6])
+
+
+@numba.njit(cache=True, inline="always")
+def rigid_body_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray,
+                    H: FloatArray, dt: float, substeps: int, wk: Rk4Work) -> None:
+    """Advance pose ``X`` (m, rad) and its derivative ``V`` by ``dt`` (s) in ``substeps``
+    RK4 steps of the Newton-Euler equations; ``tau`` (N) and ``H`` (N, N m) held."""
+    y, ys, k = wk.y, wk.ys, wk.ky
+    state_from_pose_into(X, V, y)
     h = dt / substeps
     for _ in range(substeps):
         _rhs(plant, y, tau, H, wk, k[0])
@@ -182,16 +208,8 @@ def rigid_body_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray,
             _rhs(plant, ys, tau, H, wk, k[stage])
         for a in range(NY):
             y[a] += h / 6.0 * (k[0, a] + 2.0 * k[1, a] + 2.0 * k[2, a] + k[3, a])
-        n = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
-        for a in range(3, 7):
-            y[a] /= n
-    R = wk.R
-    rotation_from_quaternion_into(y[3:7], R)
-    euler_from_rotation_into(R, X[3:6], X[3:6])
-    for a in range(3):
-        X[a] = y[a]
-        V[a] = y[7 + a]
-    euler_rates_into(X[3:6], y[10:13], V[3:6])
+        normalise_quaternion(y)
+    pose_from_state_into(y, X, V, wk.R)
 
 
 @numba.njit(cache=True, inline="always")
