@@ -3,7 +3,7 @@ name: cogiro
 description: CoGiRo (LIRMM / Tecnalia), suspended 8-cable robot, as modelled in CASPR; short lift and hold.
 # Source: CASPR (github.com/darwinlau/CASPR), data/model_config/models/SCDM/
 #   spatial_manipulators/CoGiRo/CoGiRo_bodies.xml and CoGiRo_cables.xml (cable set
-#   `original`), as collected in shared/reference/robots.md section 8.1(a).
+#   `original`), shipped in scenarios/robots/caspr/CoGiRo/.
 # Our model takes moments about the platform origin, so the origin here is CASPR's
 # centre of mass: every platform point is CASPR's minus the CoM (-0.034, -0.013, 0.264),
 # and CASPR's home q = (0, 0, 2, 0, 0, 0) becomes (-0.034, -0.013, 2.264, 0, 0, 0).

@@ -14,9 +14,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 BUNDLED = sorted(SCENARIOS.glob("*.yaml")) + sorted((SCENARIOS / "robots").glob("*.yaml"))
-CASPR = ROOT / "scenarios" / "robots" / "caspr"
-if not CASPR.is_dir():
-    CASPR = ROOT.parent / "shared" / "reference" / "caspr"
+CASPR = ROOT / "scenarios" / "robots" / "caspr"  # CASPR's model files, shipped (BSD-3)
 SHORT = ("--set", "simulation.duration=0.3")
 
 
@@ -57,8 +55,6 @@ def test_validate_reports_every_file_of_the_presets(tmp_path: Path) -> None:
 
 
 def _caspr_models() -> list[Path]:
-    if not CASPR.is_dir():
-        return []
     return sorted(d for d in CASPR.iterdir()
                   if d.is_dir() and (d / f"{d.name}_bodies.xml").is_file())
 
@@ -79,3 +75,34 @@ def test_imported_caspr_model_validates_runs_and_compares(folder: Path, tmp_path
     r = _cdpr(*args, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     _check_as_a_user(tmp_path / "imported.yaml", tmp_path)
+
+
+@pytest.mark.parametrize("name", ["ipanema1", "robots/ipanema1", "robots/ipanema1.yaml",
+                                  "case1"])
+def test_bundled_presets_are_reachable_by_name(name: str, tmp_path: Path) -> None:
+    r = _cdpr("validate", name, cwd=tmp_path)  # tmp_path holds no such file
+    assert r.returncode == 0, r.stderr
+    assert f"{name}: ok" in r.stdout
+
+
+def test_unknown_name_lists_the_bundled_names(tmp_path: Path) -> None:
+    r = _cdpr("run", "ipanema9", cwd=tmp_path)
+    assert r.returncode == 2
+    assert "no such file" in r.stderr
+    for name in ["case1", "cogiro", "robots/ipanema1", "robots/caroca"]:
+        assert name in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_the_readme_import_example_runs_from_the_clone_root(tmp_path: Path) -> None:
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    block = readme.split("$ cdpr import caspr ", 1)[1].split("\nwrote ", 1)[0]
+    args = block.replace("\\\n", " ").split()
+    assert args[-2] == "-o"
+    for arg in args[:-2]:
+        assert (ROOT / arg).is_file(), arg  # the model files ship with the project
+    r = _cdpr("import", "caspr", *[str(ROOT / a) for a in args[:-2]], "-o", "out.yaml",
+              cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert _cdpr("validate", "out.yaml", cwd=tmp_path).returncode == 0
+    assert subprocess.run(["git", "check-ignore", "-q", args[-1]], cwd=ROOT).returncode == 0

@@ -7,13 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[1]
-REF = Path("/work/shared/reference/caspr")
-if not REF.is_dir():
-    REF = ROOT.parent / "shared" / "reference" / "caspr"
-pytestmark = pytest.mark.skipif(not REF.is_dir(), reason="CASPR reference models not present")
+REF = ROOT / "scenarios" / "robots" / "caspr"  # CASPR's model files, shipped (BSD-3)
 ISSUE = re.compile(r"^error: (?P<file>.+?):(?P<line>\d+):(?P<col>\d+): (?P<path>\S+): .+$")
 
 

@@ -24,12 +24,8 @@ from cdpr_cli.model.geometry import cable_lengths, rotation_matrix, wrench_matri
 from cdpr_cli.scenario.loader import load_scenario_text
 from cdpr_cli.sim.runner import robot_arrays, simulate_in_memory
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference" / "caspr"
-if not REF.is_dir():  # the worktree sits next to shared/ on the project machine
-    REF = Path("/work/shared/reference/caspr")
+REF = Path(__file__).resolve().parents[1] / "scenarios" / "robots" / "caspr"  # shipped, BSD-3
 MODELS = ["CoGiRo", "IPAnema_1", "IPAnema_2", "CAROCA"]
-
-pytestmark = pytest.mark.skipif(not REF.is_dir(), reason="CASPR reference models not present")
 
 
 def files(model: str) -> tuple[Path, Path, Path]:

@@ -60,7 +60,9 @@ def test_wheel_installs_and_runs_a_bundled_scenario(tmp_path: Path) -> None:
     assert listed.returncode == 0, listed.stderr
     names = dict(line.split("\t") for line in listed.stdout.splitlines())
     # every scenario of the source tree's scenarios/ folder is bundled
-    assert set(names) == {f.stem for f in (ROOT / "scenarios").glob("*.yaml")}
+    assert set(names) == ({f.stem for f in (ROOT / "scenarios").glob("*.yaml")}
+                          | {f"robots/{f.stem}"
+                             for f in (ROOT / "scenarios" / "robots").glob("*.yaml")})
     assert all(Path(p).is_relative_to(env_dir) for p in names.values())
 
     assert cdpr("validate", "case1").returncode == 0

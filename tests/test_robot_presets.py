@@ -13,9 +13,7 @@ from cdpr_cli.workspace.path import check_path
 
 ROOT = Path(__file__).resolve().parents[1]
 PRESETS = ROOT / "scenarios" / "robots"
-REF = Path("/work/shared/reference/caspr")
-if not REF.is_dir():
-    REF = ROOT.parent / "shared" / "reference" / "caspr"
+REF = PRESETS / "caspr"  # the CASPR model files the presets were imported from
 # preset -> (CASPR folder, CASPR trajectory used or None)
 ROBOTS = {"ipanema1": ("IPAnema_1", None), "ipanema2": ("IPAnema_2", "traj_y_up_slow"),
           "cogiro": ("CoGiRo", "long_stable"), "caroca": ("CAROCA", "traj_1")}
@@ -33,7 +31,6 @@ def test_preset_path_is_feasible_and_tracked(preset: str) -> None:
     assert np.max(summary.metrics["me"]) < 1e-4
 
 
-@pytest.mark.skipif(not REF.is_dir(), reason="CASPR reference models not present")
 @pytest.mark.parametrize("preset", sorted(ROBOTS))
 def test_preset_is_what_the_importer_makes(preset: str) -> None:
     from cdpr_cli.importers.caspr import import_caspr

@@ -4,7 +4,7 @@ CASPR (github.com/darwinlau/CASPR, BSD-3) describes a robot in XML files. What a
 single-platform, six-DOF simulator can take is turned into a commented scenario;
 everything else is refused with the file and line (a :class:`ScenarioError`).
 
-Conventions (read from CASPR's code; see ``shared/reference/caspr/README.md``)
+Conventions (read from CASPR's code; see ``scenarios/robots/caspr/README.md``)
 --------------------------------------------------------------------------------
 - Joint ``SPATIAL_EULER_XYZ``: ``q = [x, y, z, a, b, g]``, ``R = Rx(a) Ry(b) Rz(g)``,
   ``p = [x, y, z]`` the position of the joint point (the link frame's origin) in
@@ -24,8 +24,10 @@ Conventions (read from CASPR's code; see ``shared/reference/caspr/README.md``)
   ``base = fixed_location`` (where it touches the pulley; the pulley's ``point`` default).
 - Cables: the ``default_cable_set`` unless ``cable_set`` is given. ``cable_ideal`` and
   ``cable_linear_spring`` are actuated cables; the latter's ``K`` is EA in N (CASPR's
-  code uses K / length as the stiffness although its manual says N/m). This schema has
-  no elastic cables yet, so ``K`` is kept as a comment and the cable imported as ideal.
+  code uses K / length as the stiffness although its manual says N/m). The cable is
+  imported as ideal and ``K`` kept as a comment: an elastic model needs winches, which a
+  CASPR model does not describe (set ``robot.cable_model`` and ``robot.winches`` by hand,
+  with ``robot.cables[i].EA`` = K).
 - Trajectories: a ``quintic_spline_trajectory`` whose points all have zero ``q_dot``
   and ``q_ddot`` is, segment by segment, the rest-to-rest quintic time scaling
   ``10 s^3 - 15 s^4 + 6 s^5`` our ``line`` segments use; the translation of the joint
@@ -900,7 +902,8 @@ def _render(body: CasprBody, cset: CasprCableSet, traj: CasprTrajectory | None,
     stiff = [c for c in cset.cables if c.stiffness is not None]
     if stiff:
         notes.append(f"{len(stiff)} cable_linear_spring cable(s): K (EA, N) kept as a comment, "
-                     "imported as ideal cables (this schema has no elastic cables yet)")
+                     "imported as ideal cables (an elastic model also needs robot.winches, "
+                     "which CASPR does not describe: set robot.cable_model by hand)")
     fmin = [c.force_min for c in cset.cables]
     fmax = [c.force_max for c in cset.cables]
     one = len(set(fmin)) == 1 and len(set(fmax)) == 1

@@ -628,7 +628,10 @@ def read_yaml_file(path: str | os.PathLike[str]) -> tuple[str, str]:
         with open(file, "rb") as fh:
             data = fh.read(MAX_INPUT_BYTES + 1)  # bounded: /dev/zero or a FIFO ends here
     except FileNotFoundError:
-        raise ScenarioError([Issue(file, 0, 0, "", "no such file")]) from None
+        from cdpr_cli.bundled import bundled_names_hint
+
+        raise ScenarioError([Issue(file, 0, 0, "", "no such file"
+                                   + bundled_names_hint(file))]) from None
     except IsADirectoryError:
         raise ScenarioError([Issue(file, 0, 0, "", "is a directory, not a file")]) from None
     except PermissionError:
