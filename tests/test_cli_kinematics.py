@@ -89,3 +89,90 @@ def test_as_a_subprocess(case1_path: Path, tmp_path: Path) -> None:
                         "--lengths", "1,1,1,1,1,1,1,1", "-f", "json"], cwd=tmp_path,
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 1 and json.loads(r.stdout)["status"] != "converged"
+
+
+def _subprocess(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "cdpr_cli", "kinematics", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+def _strict_json(text: str) -> Any:
+    def refuse(name: str) -> None:
+        raise AssertionError(f"{name} is not JSON")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_gravity_compensation_includes_the_moment_of_an_offset_com(tmp_path: Path) -> None:
+    """CoGiRo's centre of mass is 0.26 m off the platform origin: W tau = -P must hold with
+    P = [m g; (R c) x m g], W and P built here from the YAML with SciPy's rotations."""
+    import yaml
+    from scipy.spatial.transform import Rotation
+
+    preset = Path(__file__).resolve().parents[1] / "scenarios" / "robots" / "cogiro.yaml"
+    doc = yaml.safe_load(preset.read_text())
+    pose = np.array([0.3, -0.2, 2.1, 0.15, -0.1, 0.2])
+    r = _subprocess("robots/cogiro", "--pose", ",".join(map(str, pose)), "-f", "json",
+                    cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    data = _strict_json(r.stdout)
+    R = Rotation.from_euler("ZYX", pose[[5, 4, 3]]).as_matrix()  # R = Rz Ry Rx
+    a = np.array([c["base"] for c in doc["robot"]["cables"]])
+    b = np.array([c["platform"] for c in doc["robot"]["cables"]]) @ R.T
+    d = a - (pose[:3] + b)
+    u = d / np.linalg.norm(d, axis=1, keepdims=True)
+    W = np.vstack([u.T, np.cross(b, u).T])
+    mg = doc["robot"]["platform"]["mass"] * np.array(doc["gravity"])
+    P = np.concatenate([mg, np.cross(R @ np.array(doc["robot"]["platform"]["com"]), mg)])
+    assert np.linalg.norm(P[3:]) > 20.0  # the moment is not negligible
+    np.testing.assert_allclose(data["gravity_wrench"], -P, atol=1e-9)
+    lo, hi = doc["robot"]["tension"]["min"], doc["robot"]["tension"]["max"]
+    for name in ("bvls", "nullspace", "qp"):
+        t = data["tensions"][name]
+        tau = np.array(t["tension"])
+        assert t["feasible"], name
+        assert tau.min() >= lo - 1e-9 and tau.max() <= hi + 1e-9, name
+        np.testing.assert_allclose(W @ tau, -P, atol=1e-6, err_msg=name)
+
+
+def test_printed_lengths_round_trip_into_lengths(tmp_path: Path) -> None:
+    pose = "1.2,0.9,2.5,0.1,-0.1,0.2"
+    table = _subprocess("case1", "--pose", pose, cwd=tmp_path)
+    assert table.returncode == 0, table.stderr
+    rows = [ln.split() for ln in table.stdout.splitlines()]
+    column = [row[1] for row in rows[3:11]]  # the length column of the cable table
+    line = next(ln for ln in table.stdout.splitlines() if ln.startswith("lengths for"))
+    assert line.split(": ")[1] == ",".join(column)
+    fk = _subprocess("case1", "--lengths", ",".join(column), "-f", "json", cwd=tmp_path)
+    assert fk.returncode == 0, fk.stdout + fk.stderr
+    data = _strict_json(fk.stdout)
+    assert data["status"] == "converged"
+    np.testing.assert_allclose(data["pose"], [float(v) for v in pose.split(",")], atol=1e-9)
+    # lengths rounded to 0.1 mm: inconsistent at the default 1e-9 m, accepted at 1e-3 m
+    rounded = ",".join(f"{float(v):.4f}" for v in column)
+    assert _subprocess("case1", "--lengths", rounded, cwd=tmp_path).returncode == 1
+    ok = _subprocess("case1", "--lengths", rounded, "--tolerance", "1e-3", cwd=tmp_path)
+    assert ok.returncode == 0 and "converged" in ok.stdout
+    for bad in ("0", "-1", "nan"):
+        r = _subprocess("case1", "--lengths", rounded, "--tolerance", bad, cwd=tmp_path)
+        assert r.returncode == 2 and "--tolerance" in r.stderr and "Traceback" not in r.stderr
+    r = _subprocess("case1", "--pose", pose, "--tolerance", "1e-3", cwd=tmp_path)
+    assert r.returncode == 2 and "--tolerance" in r.stderr
+
+
+def test_json_is_strict_where_values_are_not_finite(tmp_path: Path) -> None:
+    """A pose 1e300 m away overflows the lengths: JSON says null, never Infinity or NaN."""
+    r = _subprocess("case1", "--pose", "0,0,1e300,0,0,0", "-f", "json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    data = _strict_json(r.stdout)
+    assert None in data["lengths"]
+
+
+def test_allocator_table_stays_aligned(tmp_path: Path) -> None:
+    r = _subprocess("case1", "--pose", "1,1,2,0,0,0", cwd=tmp_path)
+    lines = r.stdout.splitlines()
+    head = next(i for i, ln in enumerate(lines) if "feasible" in ln)
+    rows = [ln for ln in lines[head + 1:] if ln.strip()]
+    assert any("improved_closed_form" in ln for ln in rows)
+    col = lines[head].index("feasible") + len("feasible")
+    for ln in rows:  # every row's feasible value ends under the header's
+        assert ln[:col].rstrip().endswith(("True", "False")), ln

@@ -2,10 +2,15 @@
 
 ``--pose x,y,z,phi_x,phi_y,phi_z`` prints the cable lengths, unit vectors, the wrench
 matrix W and the tensions every allocator gives for gravity compensation
-(``W tau = -P``, the static wrench the cables must produce). ``--lengths l1,...,lm``
-solves forward kinematics from ``--guess`` (default the scenario's initial pose) and
-prints the pose, the solver's status and the length residual; a solve that does not
-converge exits with code 1. Tables on stdout, ``--format json`` for machines.
+(``W tau = -P``, the static wrench the cables must produce; ``P`` is gravity's wrench
+about the platform origin with the centre of mass at ``robot.platform.com``, the wrench
+the dynamics uses). ``--lengths l1,...,lm`` solves forward kinematics from ``--guess``
+(default the scenario's initial pose) and prints the pose, the solver's status and the
+length residual; a solve that does not converge to ``--tolerance`` exits with code 1.
+Lengths are printed with the shortest digits that read back as the same float, so
+they round-trip into ``--lengths``. Tables on stdout, ``--format json`` for machines:
+strict JSON, where a value that is not finite (an allocator's infinite residual, say)
+is ``null``.
 """
 
 from __future__ import annotations
@@ -31,7 +36,29 @@ FORMAT_OPTION: Any = typer.Option("table", "--format", "-f", metavar="FORMAT",
                                   help="table or json.")
 SET_OPTION: Any = typer.Option(None, "--set", metavar="KEY=VALUE",
                                help="Override a scenario field before validation (repeatable).")
+TOLERANCE_OPTION: Any = typer.Option(
+    None, "--tolerance", metavar="METRES", min=0.0,
+    help="Forward kinematics: largest length residual max |l_i(pose) - l_i| accepted as "
+         "converged (m, default 1e-9).")
 FORMATS = ("table", "json")
+
+
+def _finite_or_none(value: Any) -> Any:
+    """``value`` with every float that is not finite replaced by None (JSON ``null``)."""
+    import math
+
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite_or_none(v) for v in value]
+    return value
+
+
+def to_json(data: dict[str, Any]) -> str:
+    """Strict JSON (RFC 8259) of ``data``: no ``Infinity`` or ``NaN``, those are ``null``."""
+    return json.dumps(_finite_or_none(data), indent=2, allow_nan=False)
 
 
 def _vector(text: str, option: str, n: int | None) -> list[float]:
@@ -50,17 +77,26 @@ def _fmt_row(values: Any) -> str:
     return " ".join(f"{float(v):>12.6g}" for v in values)
 
 
+def _exact(v: Any) -> str:
+    """The shortest decimal that reads back as the same float (``repr``)."""
+    return repr(float(v))
+
+
 def _ik_report(robot: dict[str, Any], pose: list[float]) -> tuple[dict[str, Any], str]:
     import numpy as np
 
     from cdpr_cli.allocation.batch import allocate_batch
     from cdpr_cli.allocation.registry import allocator_names
-    from cdpr_cli.model.dynamics import gravity_wrench
+    from cdpr_cli.model.dynamics import gravity_wrench, gravity_wrenches, has_com_offset
     from cdpr_cli.model.kinematics import inverse_kinematics
 
     ik = inverse_kinematics(np.array(pose), robot["base_points"], robot["platform_points"],
                             robot["pulleys"])
-    U = 0.0 - gravity_wrench(robot["mass"], robot["gravity"])  # 0.0 - : no "-0" printed
+    if has_com_offset(robot.get("com")):
+        P = gravity_wrenches(robot["mass"], robot["gravity"], robot["com"], np.array(pose))[0]
+    else:
+        P = gravity_wrench(robot["mass"], robot["gravity"])
+    U = 0.0 - P  # 0.0 - : no "-0" printed
     tensions: dict[str, Any] = {}
     for name in allocator_names():
         try:
@@ -76,33 +112,38 @@ def _ik_report(robot: dict[str, Any], pose: list[float]) -> tuple[dict[str, Any]
             "unit_vectors": ik.unit_vectors.tolist(), "W": ik.W.tolist(),
             "gravity_wrench": U.tolist(), "tensions": tensions}
     m = ik.lengths.shape[0]
+    width = max(20, *(len(_exact(v)) for v in ik.lengths))
     lines = [f"pose (m, rad): {_fmt_row(pose)}", "",
-             f"{'cable':>5} {'length (m)':>12} {'u_x':>12} {'u_y':>12} {'u_z':>12}"]
+             f"{'cable':>5} {'length (m)':>{width}} {'u_x':>12} {'u_y':>12} {'u_z':>12}"]
     for i in range(m):
-        lines.append(f"{i:>5} {_fmt_row([ik.lengths[i], *ik.unit_vectors[i]])}")
+        lines.append(f"{i:>5} {_exact(ik.lengths[i]):>{width}} "
+                     f"{_fmt_row(ik.unit_vectors[i])}")
+    lines += ["", "lengths for --lengths: " + ",".join(_exact(v) for v in ik.lengths)]
     lines += ["", "W (rows F_x F_y F_z M_x M_y M_z, one column per cable):"]
     for r, row in zip(("F_x", "F_y", "F_z", "M_x", "M_y", "M_z"), ik.W, strict=True):
         lines.append(f"{r:>5} {_fmt_row(row)}")
+    name_w = max(len("allocator"), *(len(n) for n in tensions))
     lines += ["", f"gravity compensation, W tau = -P = {_fmt_row(U)} (N, N m):",
-              f"{'allocator':>10} {'feasible':>8} {'residual':>10}  tensions (N)"]
+              f"{'allocator':>{name_w}} {'feasible':>8} {'residual':>10}  tensions (N)"]
     for name, t in tensions.items():
         if "error" in t:
-            lines.append(f"{name:>10} unavailable: {t['error']}")
+            lines.append(f"{name:>{name_w}} unavailable: {t['error']}")
         else:
-            lines.append(f"{name:>10} {t['feasible']!s:>8} {t['residual']:>10.3g}  "
+            lines.append(f"{name:>{name_w}} {t['feasible']!s:>8} {t['residual']:>10.3g}  "
                          + " ".join(f"{v:.4g}" for v in t["tension"]))
     return data, "\n".join(lines) + "\n"
 
 
-def _fk_report(robot: dict[str, Any], lengths: list[float], guess: list[float]
-               ) -> tuple[dict[str, Any], str, bool]:
+def _fk_report(robot: dict[str, Any], lengths: list[float], guess: list[float],
+               tolerance: float | None) -> tuple[dict[str, Any], str, bool]:
     import numpy as np
 
-    from cdpr_cli.model.kinematics import forward_kinematics
+    from cdpr_cli.model.kinematics import DEFAULT_RESIDUAL_TOL, forward_kinematics
 
+    tol = DEFAULT_RESIDUAL_TOL if tolerance is None else tolerance
     res = forward_kinematics(np.array(lengths), robot["base_points"], robot["platform_points"],
-                             np.array(guess), pulleys=robot["pulleys"])
-    data = {"lengths": lengths, "guess": guess, "pose": res.pose.tolist(),
+                             np.array(guess), pulleys=robot["pulleys"], residual_tol=tol)
+    data = {"lengths": lengths, "guess": guess, "tolerance": tol, "pose": res.pose.tolist(),
             "status": res.status_name, "iterations": res.iterations,
             "residual": res.residual}
     text = (f"pose (m, rad): {_fmt_row(res.pose)}\n"
@@ -117,10 +158,23 @@ def command(
     lengths: str | None = LENGTHS_OPTION,
     guess: str | None = GUESS_OPTION,
     fmt: str = FORMAT_OPTION,
+    tolerance: float | None = TOLERANCE_OPTION,
     set_: list[str] | None = SET_OPTION,
     debug: bool = DEBUG_OPTION,
 ) -> None:
-    """Inverse kinematics (--pose) or forward kinematics (--lengths) of a scenario's robot."""
+    """Inverse kinematics (--pose) or forward kinematics (--lengths) of a scenario's robot.
+
+    --pose prints the cable lengths, unit vectors, W and every allocator's gravity
+    compensation; --lengths solves for the pose (exit 1 when it does not converge).
+
+    Examples:
+
+        cdpr kinematics case1 --pose 1,1,2,0,0,0
+
+        cdpr kinematics robots/cogiro --pose 0,0,2,0,0,0 --format json
+
+        cdpr kinematics case1 --lengths 2.4,2.4,2.4,2.4,2.1,2.1,2.1,2.1 --tolerance 1e-6
+    """
     with reported_errors(debug):
         from cdpr_cli.errors import UnknownNameError
         from cdpr_cli.scenario.loader import load_scenario
@@ -132,11 +186,16 @@ def command(
                  "(forward kinematics)")
         if guess is not None and lengths is None:
             fail("error: --guess applies to --lengths (forward kinematics)")
+        if tolerance is not None and lengths is None:
+            fail("error: --tolerance applies to --lengths (forward kinematics)")
+        if tolerance is not None and not 0.0 < tolerance < float("inf"):
+            fail(f"error: --tolerance: a length in metres > 0, got {tolerance!r}")
         loaded = load_scenario(scenario, list(set_ or []))
         from cdpr_cli.sim.runner import pulley_array, robot_arrays
 
         robot = robot_arrays(loaded.model)
         robot["pulleys"] = pulley_array(loaded.model)
+        robot["com"] = loaded.model.robot.platform.com
         m = len(loaded.model.robot.cables)
         ok = True
         if pose is not None:
@@ -144,7 +203,8 @@ def command(
         else:
             start = (_vector(guess, "--guess", 6) if guess is not None
                      else list(loaded.model.initial.pose))
-            data, text, ok = _fk_report(robot, _vector(lengths or "", "--lengths", m), start)
-        sys.stdout.write(json.dumps(data, indent=2) + "\n" if fmt == "json" else text)
+            data, text, ok = _fk_report(robot, _vector(lengths or "", "--lengths", m), start,
+                                        tolerance)
+        sys.stdout.write(to_json(data) + "\n" if fmt == "json" else text)
         if not ok:
             raise typer.Exit(EXIT_FAILED_RUN)
