@@ -141,3 +141,39 @@ def test_validate_does_not_import_numpy() -> None:
                          timeout=60)
     assert out.returncode == 0, out.stderr
     assert "HEAVY []" in out.stdout
+
+
+def _elastic_one_substep(tmp_path: Path) -> tuple[str, int]:
+    """case1 with elastic cables and one RK4 substep (too few: run refuses it); the
+    file and the 1-based line of ``substeps``."""
+    text = BASE.replace("seed: 0", "seed: 0\n").rstrip() + "\n"
+    text = text.replace("robot:\n", "robot:\n  cable_model: {type: elastic}\n  winches: {}\n", 1)
+    path = write(tmp_path, "elastic.yaml", text)
+    line = next(i for i, ln in enumerate(text.splitlines(), 1) if "substeps: 1" in ln)
+    return path, line
+
+
+def test_validate_refuses_what_run_refuses_before_its_loop(tmp_path: Path) -> None:
+    path, line = _elastic_one_substep(tmp_path)
+    val = cdpr("validate", path)
+    assert val.returncode == 2, val.stdout + val.stderr
+    assert ": ok" not in val.stdout
+    (issue,) = [ISSUE_LINE.match(ln) for ln in val.stderr.splitlines() if "substeps" in ln]
+    assert issue is not None
+    assert (issue["file"], int(issue["line"]), issue["path"]) == (path, line,
+                                                                  "simulation.substeps")
+    run = cdpr("run", path, "-o", str(tmp_path / "r.h5"))
+    assert run.returncode == 2
+    assert f"{path}:{line}:" in run.stderr  # the file's position, not the scenario's name
+    assert not (tmp_path / "r.h5").exists()
+    fixed = cdpr("validate", path, "--set", "simulation.substeps=8")
+    assert fixed.returncode == 0, fixed.stderr
+
+
+def test_validate_refuses_a_run_beyond_the_resource_limits(tmp_path: Path) -> None:
+    for extra in ((), ("--no-preflight",)):
+        val = cdpr("validate", *extra, str(CASE1), "--set", "simulation.dt=1e-9")
+        assert val.returncode == 2
+        lines = val.stderr.splitlines()
+        assert lines and all(ln.startswith(f"{CASE1}:") for ln in lines), lines
+        assert any("15.9 TB" in ln and "--allow-large" in ln for ln in lines), lines

@@ -2,11 +2,14 @@
 
 Prints ``FILE: ok (name, N cables, duration s)`` on stdout for each good file and
 every problem as ``FILE:LINE:COL: dotted.path: message`` on stderr; exits 0 when
-all files are good, else 2 (70 if checking a file hit a bug of cdpr). Then the
-preflight checks of :mod:`cdpr_cli.scenario.preflight` (path in the frame,
-wrench-feasible, angles in degrees) print warnings; ``--strict`` makes any warning exit
+all files are good, else 2 (70 if checking a file hit a bug of cdpr). Every check
+``cdpr run`` makes before its loop is made here too, at the file's positions
+(:func:`cdpr_cli.sim.budget.check_before_loop`: resource limits, elastic substeps,
+allocator and cable count, ...). Then the preflight checks of
+:mod:`cdpr_cli.scenario.preflight` (path in the frame, wrench-feasible, angles in
+degrees) print warnings; ``--strict`` makes any warning exit
 1. With ``--no-preflight`` only the scenario package is imported (no numpy), fast
-enough for an editor hook.
+enough for an editor hook; of run's checks, only the resource limits are made.
 """
 
 from __future__ import annotations
@@ -60,6 +63,7 @@ def command(
     """
     from cdpr_cli.errors import ScenarioError
     from cdpr_cli.scenario.loader import load_scenario
+    from cdpr_cli.sim.budget import check_before_loop
 
     overrides = tuple(set_ or ())
     all_good = True
@@ -85,6 +89,20 @@ def command(
                 err(f"{file}: {internal_error_message(exc)}")
                 continue
             sc = loaded.model
+            try:
+                check_before_loop(loaded, setup=preflight)
+            except ScenarioError as exc:
+                all_good = False
+                for issue in exc.issues:
+                    err(str(issue))
+                continue
+            except Exception as exc:
+                if debug:
+                    raise
+                all_good = False
+                internal = True
+                err(f"{file}: {internal_error_message(exc)}")
+                continue
             print(f"{file}: ok ({sc.name}, {sc.robot.n_cables} cables, {sc.duration:g} s)",
                   flush=True)
             if not preflight:
