@@ -146,3 +146,20 @@ def test_run_warns_when_steps_missed_the_wrench(tmp_path: Path) -> None:
         assert f["metrics/wrench_missed_steps"].attrs["description"].startswith("steps with")
     assert missed > 0 and clipped > 0
     assert f"warning: {missed} of " in r.stderr and "missed the wrench (first at t = " in r.stderr
+
+
+def test_overflowing_wanted_wrench_is_a_divergence_not_a_success(tmp_path: Path) -> None:
+    """CTC gains of 1e308 overflow U: ||U|| = inf makes the wrench check compare inf with
+    inf. The run must end diverged (exit 1), never complete with no missed wrench."""
+    huge = "[1e308, 1e308, 1e308, 1e308, 1e308, 1e308]"
+    r = _cdpr("run", str(ROOT / "scenarios" / "case1.yaml"), "--set",
+              f"controller={{type: ctc, Kp: {huge}, Kd: {huge}}}", "--set",
+              "simulation.duration=0.05", "-o", "r.h5", "-q", cwd=tmp_path)
+    assert r.returncode == 1, r.stderr
+    assert "diverged: the wanted wrench U or the residual" in r.stderr
+    assert "RuntimeWarning" not in r.stderr and "Traceback" not in r.stderr
+    saved = next(tmp_path.glob("r*.h5"))
+    with h5py.File(saved) as f:
+        assert f.attrs["status"] == "diverged"
+        assert int(f["metrics/wrench_missed_steps"][()]) > 0
+        assert np.max(np.abs(f["control/wrench"][:])) > 1e300  # ||U|| overflows

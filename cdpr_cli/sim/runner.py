@@ -204,6 +204,7 @@ class Metrics:
     max_tension_step: float = 0.0
     last_tension: FloatArray | None = None
     solve_times: SolveTimeQuantiles = field(default_factory=SolveTimeQuantiles)
+    nonfinite_time: float | None = None  # first sample whose U or residual is not finite
 
     def update(self, c: Chunk, n: int, lo: FloatArray, hi: FloatArray) -> None:
         """Fold the first ``n`` samples of chunk ``c`` in."""
@@ -217,8 +218,12 @@ class Metrics:
         self.bound_violations += int(np.sum(np.any((req < lo) | (req > hi), axis=1)))
         self.clipped_steps += int(np.sum(np.any(req != tau, axis=1)))
         self.infeasible_steps += int(np.sum((c.status[:n] & STATUS_RESIDUAL) != 0))
-        unorm = np.linalg.norm(c.wrench[:n], axis=1)
-        missed = c.residual[:n] > RESIDUAL_RTOL * (1 + unorm)
+        with np.errstate(over="ignore", invalid="ignore"):  # huge U: inf, flagged below
+            unorm = np.linalg.norm(c.wrench[:n], axis=1)
+        bad = ~(np.isfinite(unorm) & np.isfinite(c.residual[:n]))
+        if self.nonfinite_time is None and np.any(bad):
+            self.nonfinite_time = float(c.time[int(np.argmax(bad))])
+        missed = bad | (c.residual[:n] > RESIDUAL_RTOL * (1 + unorm))
         if np.any(missed):
             if self.wrench_missed_steps == 0:
                 self.wrench_miss_first_time = float(c.time[int(np.argmax(missed))])
@@ -382,6 +387,12 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
                 status = DIVERGED
                 reason = describe(code, float(out.time[written - 1]), float(scr.why[0]),
                                   float(scr.why[1]))
+                break
+            if metrics.nonfinite_time is not None:  # overflow: no step after it means much
+                status = DIVERGED
+                reason = (f"the wanted wrench U or the residual ||W tau - U|| is not finite "
+                          f"at t = {metrics.nonfinite_time:.4g} s (overflow: gains or inputs "
+                          "too large)")
                 break
     except KeyboardInterrupt:
         status = INTERRUPTED
