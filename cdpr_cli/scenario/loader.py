@@ -95,6 +95,23 @@ class ScenarioLoader(yaml.SafeLoader):
             self._depth -= 1
 
 
+MAX_INT_DIGITS = 308
+"""Most digits of a YAML integer: a longer one exceeds any float (1.8e308) and, past
+4,300 digits, Python's own limit on converting text to int (a ValueError)."""
+
+
+def _construct_int(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> Any:
+    """YAML 1.1 integers, refusing more than :data:`MAX_INT_DIGITS` digits at the node."""
+    digits = sum(ch.isdigit() for ch in str(node.value))
+    if digits > MAX_INT_DIGITS:
+        raise yaml.constructor.ConstructorError(
+            None, None, f"an integer of {digits:,} digits is too large (at most "
+            f"{MAX_INT_DIGITS}; floats go up to 1.8e308)", node.start_mark)
+    return yaml.SafeLoader.construct_yaml_int(loader, node)
+
+
+ScenarioLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+
 ScenarioLoader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
@@ -293,20 +310,28 @@ def _apply_overrides(
         key = key.strip()
         parts = key.split(".")
         if not sep or not key or any(not p for p in parts):
-            issues.append(Issue(SET_FILE, 0, 0, key, f"malformed override {text!r}: expected "
-                                                     "dotted.key=VALUE, e.g. simulation.dt=0.002"))
+            issues.append(Issue(SET_FILE, 0, 0, _clip(key),
+                                f"malformed override {_clip(text)!r}: expected "
+                                "dotted.key=VALUE, e.g. simulation.dt=0.002"))
             continue
         value, _, bad = parse_yaml(raw, SET_FILE)
         if bad:
             problem = "; ".join(i.message for i in bad)
-            issues.append(Issue(SET_FILE, 0, 0, key, f"value of {text!r} is not valid: {problem}"))
+            issues.append(Issue(SET_FILE, 0, 0, _clip(key),
+                                f"value of {_clip(text)!r} is not valid: {problem}"))
             continue
         error, path = _set_path(data, parts, value)
         if error:
-            issues.append(Issue(SET_FILE, 0, 0, key, f"cannot apply {text!r}: {error}"))
+            issues.append(Issue(SET_FILE, 0, 0, _clip(key),
+                                f"cannot apply {_clip(text)!r}: {error}"))
         else:
             paths.append((path, text))
     return data, paths, issues
+
+
+def _clip(text: str, n: int = 80) -> str:
+    """``text``, cut to ``n`` characters for a message (a 5,000-digit value is not echoed)."""
+    return text if len(text) <= n else text[: n - 3] + "..."
 
 
 def _set_path(data: Any, parts: list[str], value: Any) -> tuple[str, Path]:
@@ -329,6 +354,8 @@ def _set_path(data: Any, parts: list[str], value: Any) -> tuple[str, Path]:
         elif isinstance(cur, list):
             if not re.fullmatch(r"-?[0-9]+", part):
                 return f"{where} is a list: use an index, not {part!r}", ()
+            if len(part) > 18:  # int() of thousands of digits is slow or refused
+                return f"index {part[:20]}... out of range: {where} has {len(cur)} items", ()
             idx = int(part)
             if not -len(cur) <= idx < len(cur):
                 return f"index {idx} out of range: {where} has {len(cur)} items", ()
@@ -479,7 +506,7 @@ def _issues_from_errors(
                            and full not in positions.values)), None)
         if origin is not None:
             where = (SET_FILE, (0, 0))
-            text += f" (from --set {origin})"
+            text += f" (from --set {_clip(origin)})"
         elif etype == "extra_forbidden" and path in positions.keys:
             where = (file, positions.keys[path])
         else:

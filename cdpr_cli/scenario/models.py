@@ -136,6 +136,14 @@ PosFloat = Annotated[Float, Field(gt=0)]
 NonNegFloat = Annotated[Float, Field(ge=0)]
 Int = Annotated[int, Strict()]
 
+# Physical ranges of the elastic cable and winch parameters: generous (the largest
+# steel wire ropes have EA ~ 1e9 N, the smallest drums r ~ 1 cm) but far from the
+# float limits, so no product of them overflows (EA 1e308 or r 1e-300 did).
+MAX_EA = 1e12
+"""Largest axial stiffness, N (a 0.1 m steel rod: 2e11 Pa x 7.9e-3 m^2 = 1.6e9 N)."""
+EAFloat = Annotated[Float, Field(ge=1.0, le=MAX_EA)]
+DampingFloat = Annotated[Float, Field(ge=0.0, le=1e9)]
+
 
 def _of_length(n: int) -> Any:
     """Before-validator: a list (or tuple) of exactly ``n`` items, with a readable message."""
@@ -238,8 +246,9 @@ class Platform(_Model):
         Box edges ``[p, q, r]`` (m) along the platform axes; gives the inertia of eq. (7).
     inertia : Vec3, 3x3 nested tuple or None
         Inertia about the centre (of mass) in the platform frame, kg m^2: the diagonal
-        ``[Txx, Tyy, Tzz]`` or a full symmetric positive-definite matrix.
-        Exactly one of ``size`` and ``inertia`` is given.
+        ``[Txx, Tyy, Tzz]`` or a full symmetric positive-definite matrix, whose
+        principal moments are a real body's (each at most the sum of the other two)
+        and differ by at most 1e9 times. Exactly one of ``size`` and ``inertia`` is given.
     com : Vec3 or None
         Centre of mass in the platform frame, m; None (the default) is the platform
         origin. Gravity then has a moment about the origin, and the dynamics, the
@@ -266,6 +275,8 @@ class Platform(_Model):
         matrix = self._matrix()
         if matrix is not None:
             _check_spd(matrix)
+        elif self.inertia is not None:
+            _check_principal_moments([float(v) for v in self.inertia])  # type: ignore[arg-type]
         return self
 
     def _matrix(self) -> tuple[Vec3, Vec3, Vec3] | None:
@@ -308,6 +319,53 @@ def _check_spd(m: tuple[Vec3, Vec3, Vec3]) -> None:
     )
     if not (d1 > 0 and d2 > 0 and d3 > 0):
         raise PydanticCustomError("inertia_matrix", "inertia matrix must be positive definite")
+    _check_principal_moments(_sym3_eigenvalues(m))
+
+
+MAX_INERTIA_CONDITION = 1e9
+"""Largest ratio of the principal moments of inertia: beyond it the platform's mass
+matrix is numerically singular (a near-singular matrix divided by zero in the loop)."""
+
+
+def _sym3_eigenvalues(m: Sequence[Sequence[float]]) -> tuple[float, float, float]:
+    """Eigenvalues of a symmetric 3x3 matrix, ascending (the trigonometric closed form;
+    no numpy, so that ``cdpr validate --no-preflight`` stays light)."""
+    a, b, c = float(m[0][0]), float(m[1][1]), float(m[2][2])
+    d, e, f = float(m[0][1]), float(m[0][2]), float(m[1][2])
+    scale = max(abs(a), abs(b), abs(c), abs(d), abs(e), abs(f)) or 1.0
+    a, b, c, d, e, f = (v / scale for v in (a, b, c, d, e, f))  # no overflow in the cubes
+    p1 = d * d + e * e + f * f
+    q = (a + b + c) / 3.0
+    if p1 == 0.0:
+        return tuple(sorted(v * scale for v in (a, b, c)))  # type: ignore[return-value]
+    p2 = (a - q) ** 2 + (b - q) ** 2 + (c - q) ** 2 + 2.0 * p1
+    p = math.sqrt(p2 / 6.0)
+    B = [[(a - q) / p, d / p, e / p], [d / p, (b - q) / p, f / p], [e / p, f / p, (c - q) / p]]
+    detB = (B[0][0] * (B[1][1] * B[2][2] - B[1][2] * B[2][1])
+            - B[0][1] * (B[1][0] * B[2][2] - B[1][2] * B[2][0])
+            + B[0][2] * (B[1][0] * B[2][1] - B[1][1] * B[2][0]))
+    phi = math.acos(max(-1.0, min(1.0, detB / 2.0))) / 3.0
+    hi = q + 2.0 * p * math.cos(phi)
+    lo = q + 2.0 * p * math.cos(phi + 2.0 * math.pi / 3.0)
+    mid = 3.0 * q - hi - lo
+    return (lo * scale, mid * scale, hi * scale)
+
+
+def _check_principal_moments(moments: Sequence[float]) -> None:
+    """Raise unless the principal moments (kg m^2) are those of a real body: each at most
+    the sum of the other two (the triangle inequality, up to 1e-9), and their ratio at
+    most :data:`MAX_INERTIA_CONDITION`."""
+    lo, mid, hi = sorted(moments)
+    if lo + mid < hi * (1.0 - 1e-9):
+        raise PydanticCustomError(
+            "inertia_physical", "principal moments of inertia {moments} kg m^2 are not a "
+            "rigid body's: the largest exceeds the sum of the other two",
+            {"moments": _fmt((lo, mid, hi))})
+    if hi > MAX_INERTIA_CONDITION * lo:
+        raise PydanticCustomError(
+            "inertia_condition", "principal moments of inertia {moments} kg m^2 differ by "
+            "more than {limit:.0e} times: the mass matrix is numerically singular",
+            {"moments": _fmt((lo, mid, hi)), "limit": MAX_INERTIA_CONDITION})
 
 
 class Pulley(_Model):
@@ -359,8 +417,8 @@ class Cable(_Model):
 
     base: Vec3
     platform: Vec3
-    EA: PosFloat | None = None
-    damping: NonNegFloat | None = None
+    EA: EAFloat | None = None
+    damping: DampingFloat | None = None
     pulley: Pulley | None = None
 
 
@@ -374,17 +432,17 @@ class CableModel(_Model):
         tension-only spring-damper on a winch, ``tau = max(0, (EA/L0)(L - L0) +
         (c/L0)(L_dot - L0_dot))``.
     EA : float
-        Axial stiffness, N. Default 3.11e6 N: 6 mm Dyneema at E = 110 GPa (IPAnema's
+        Axial stiffness, N, 1 to 1e12. Default 3.11e6 N: 6 mm Dyneema at E = 110 GPa (IPAnema's
         cable, WireX ``config/robots/IPAnema.wcrfx``), ``110e9 * pi * 0.003^2``.
     damping : float
-        c, N s (``c / L0`` in N s/m). Default 300 N s: no measured value was found
+        c, N s (``c / L0`` in N s/m), 0 to 1e9. Default 300 N s: no measured value was found
         (cable-models reference); 300 N s is ~2 % of critical damping of a 10 kg
         platform on one 2 m cable of the default EA.
     """
 
     type: Literal["ideal", "elastic"] = "ideal"
-    EA: PosFloat = 3.11e6
-    damping: NonNegFloat = 300.0
+    EA: EAFloat = 3.11e6
+    damping: DampingFloat = 300.0
 
 
 class Winches(_Model):
@@ -399,36 +457,37 @@ class Winches(_Model):
     Attributes
     ----------
     drum_radius : float
-        r, m.
+        r, m, 1e-3 to 10.
     inertia : float
-        J, kg m^2.
+        J, kg m^2, 1e-9 to 1e6.
     viscous_friction : float
-        N m s/rad.
+        N m s/rad, 0 to 1e6.
     coulomb_friction : float
-        N m, smoothed as ``tanh(theta_dot / coulomb_smoothing)``.
+        N m, 0 to 1e6, smoothed as ``tanh(theta_dot / coulomb_smoothing)``.
     coulomb_smoothing : float
-        rad/s (default 0.01: 1 mm/s of cable at r = 0.1 m).
+        rad/s, 1e-9 to 1e3 (default 0.01: 1 mm/s of cable at r = 0.1 m).
     torque_max : float
-        N m.
+        N m, > 0 and <= 1e9.
     speed_max : float
-        Cable speed limit, m/s (the drum's is ``speed_max / r``).
+        Cable speed limit, m/s, > 0 and <= 1e3 (the drum's is ``speed_max / r``).
     tension_kp : float
-        Proportional gain of the tension loop, 1.
+        Proportional gain of the tension loop, 1, 0 to 1e6.
     tension_kd : float or None
-        Tension-rate gain, s; ``None``: damping ratio 0.7 at the initial rest lengths.
+        Tension-rate gain, s, 0 to 1e3; ``None``: damping ratio 0.7 at the initial rest
+        lengths.
     locked : bool
         Brakes on: the drums do not turn (L0 constant).
     """
 
-    drum_radius: PosFloat = 0.1
-    inertia: PosFloat = 0.01374
-    viscous_friction: NonNegFloat = 0.05
-    coulomb_friction: NonNegFloat = 0.1
-    coulomb_smoothing: PosFloat = 0.01
-    torque_max: PosFloat = 72.0
-    speed_max: PosFloat = 2.0
-    tension_kp: NonNegFloat = 1.0
-    tension_kd: NonNegFloat | None = None
+    drum_radius: Annotated[Float, Field(ge=1e-3, le=10.0)] = 0.1
+    inertia: Annotated[Float, Field(ge=1e-9, le=1e6)] = 0.01374
+    viscous_friction: Annotated[Float, Field(ge=0.0, le=1e6)] = 0.05
+    coulomb_friction: Annotated[Float, Field(ge=0.0, le=1e6)] = 0.1
+    coulomb_smoothing: Annotated[Float, Field(ge=1e-9, le=1e3)] = 0.01
+    torque_max: Annotated[Float, Field(gt=0.0, le=1e9)] = 72.0
+    speed_max: Annotated[Float, Field(gt=0.0, le=1e3)] = 2.0
+    tension_kp: Annotated[Float, Field(ge=0.0, le=1e6)] = 1.0
+    tension_kd: Annotated[Float, Field(ge=0.0, le=1e3)] | None = None
     locked: bool = False
 
 
@@ -993,7 +1052,8 @@ class Sensing(_Model):
     offset_std : float
         m, >= 0; only with ``offset: relative``.
     delay : int
-        Control periods between a measurement and its use, >= 0 (applies to both types).
+        Control periods between a measurement and its use, >= 0 (applies to both types);
+        its buffer counts in the run's memory budget (:mod:`cdpr_cli.sim.budget`).
     velocity : {"difference", "jacobian"}
         Encoders only: the pose rate is the filtered difference of successive FK poses,
         or the least-squares solution of ``J Xd = l_dot`` from filtered length differences.
@@ -1009,7 +1069,7 @@ class Sensing(_Model):
     noise_std: NonNegFloat = 0.0
     offset: Literal["absolute", "relative"] = "absolute"
     offset_std: NonNegFloat = 0.0
-    delay: Annotated[Int, Field(ge=0)] = 0
+    delay: Annotated[Int, Field(ge=0, le=MAX_SAMPLES)] = 0
     velocity: Literal["difference", "jacobian"] = "difference"
     velocity_cutoff: PosFloat | None = 50.0
 

@@ -142,7 +142,9 @@ def estimate_run(scenario: Scenario) -> RunEstimate:
     chunk = rows * (per_sample + 8 * (6 * max(n_random, 1) + 12 + m))  # buffers + noise
     n = max(m, 6)
     scratch = 8 * (11 * n * n + 20 * n)  # bvls + lsq work: 11 n x n matrices, vectors
-    memory = BASE_MEMORY_BYTES + chunk + scratch + SOLVE_TIME_BYTES
+    delay = scenario.sensing.delay if scenario.sensing is not None else 0
+    rings = 8 * (delay + 1) * (m + 12)  # the sensing delay buffers (lengths, pose, rate)
+    memory = BASE_MEMORY_BYTES + chunk + scratch + SOLVE_TIME_BYTES + rings
     control, rk4 = step_seconds(m)
     return RunEstimate(samples, steps, m, samples * per_sample + 65_536, memory,
                        samples * control + steps * rk4)
