@@ -10,11 +10,19 @@ concerns, not an error: a user may study an infeasible path on purpose.
   outside what tensions within [min, max] can make (the exact capacity-margin test of
   ``cdpr workspace --path``, on every sample up to :data:`MAX_SAMPLES`, evenly thinned
   beyond).
+
+The wrench-feasibility check costs C(m, 5) facets per sample (m cables): 56 with 8
+cables, 142,506 with 30, 8e12 with 1,000. Its cost is estimated first
+(:func:`cdpr_cli.sim.budget.estimate_map`); the samples are thinned to stay within
+:data:`MAX_SECONDS`, and beyond that budget (or the memory limit) for a single pose the
+check is skipped with a warning that says so. It runs in slices of at most
+:data:`SLICE_SECONDS`, so Ctrl-C stops it.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from typing import TYPE_CHECKING, Any
 
 from cdpr_cli.errors import Issue
@@ -24,6 +32,12 @@ if TYPE_CHECKING:
 
 MAX_SAMPLES = 20_000
 """Samples of the path checked at most (about 0.25 s with the kernels cached)."""
+
+MAX_SECONDS = 10.0
+"""Estimated time of the wrench-feasibility check at most, s."""
+
+SLICE_SECONDS = 0.5
+"""Estimated time of one call of the compiled margin kernel, s (Ctrl-C acts between)."""
 
 
 def check_angles(loaded: LoadedScenario) -> list[Issue]:
@@ -86,21 +100,57 @@ def check_path(loaded: LoadedScenario) -> list[Issue]:
             f"the reference path leaves the frame box at t = {t[i]:.4g} s (position "
             f"{np.array2string(pose[i, :3], precision=3)} m, box {lo.tolist()} .. {hi.tolist()}); "
             "the run will stop there as diverged")))
+    from cdpr_cli.sim.budget import MAX_MEMORY_BYTES, estimate_map, human_bytes
+
+    m = len(sc.robot.cables)
+    one = estimate_map(m, 1)
+    if one.seconds > MAX_SECONDS / 2 or one.memory_bytes > MAX_MEMORY_BYTES:
+        found.append(loaded.issue(("robot", "cables"), (
+            f"wrench feasibility not checked: {m} cables make C({m}, 5) = {one.facets:,} "
+            f"facets per pose (about {one.seconds:.3g} s and {human_bytes(one.memory_bytes)} "
+            f"for one pose, more than this check's {MAX_SECONDS:g} s or "
+            f"{human_bytes(MAX_MEMORY_BYTES)})")))
+        return found
     robot = WorkspaceRobot.from_scenario(sc)
     U = required_wrenches(robot, vel, acc, deterministic_wrench(sc, t), pose=pose)
-    check = check_poses(robot, t, pose, U)
-    bad = ~check.feasible | ~np.isfinite(check.margin)
+    per_pose = one.seconds  # estimated s per pose, replaced by the measured rate
+    margins: list[Any] = []
+    feasible: list[Any] = []
+    # the first slice (the initial pose) also loads the kernels and builds the subset
+    # tables: the rate is measured on the slices after it
+    first = check_poses(robot, t[:1], pose[:1], U[:1])
+    margins.append(first.margin)
+    feasible.append(first.feasible)
+    i, start, spent = 1, time.perf_counter(), 0.0
+    while i < t.size:  # in slices: Ctrl-C is seen between them
+        step = max(1, int(SLICE_SECONDS / per_pose))
+        part = check_poses(robot, t[i:i + step], pose[i:i + step], U[i:i + step])
+        margins.append(part.margin)
+        feasible.append(part.feasible)
+        done = i + part.margin.size
+        spent = time.perf_counter() - start
+        per_pose = max(per_pose, spent / (done - 1))
+        left = t.size - done
+        budget = int((MAX_SECONDS - spent) / per_pose)
+        if left > max(budget, 1):  # thin the rest evenly, keep the last sample
+            rest = done + np.unique(np.linspace(0, left - 1, max(budget, 1)).round().astype(int))
+            t = np.concatenate([t[:done], t[rest]])
+            pose, U = np.concatenate([pose[:done], pose[rest]]), np.concatenate([U[:done],
+                                                                                  U[rest]])
+        i = done
+    margin = np.concatenate(margins)
+    bad = ~np.concatenate(feasible) | ~np.isfinite(margin)
     if bad[0]:
         found.append(loaded.issue(("initial", "pose"), (
             f"the initial pose is not wrench-feasible: tensions within the bounds cannot hold "
-            f"the platform there (capacity margin {check.margin[0]:.3g} N)")))
+            f"the platform there (capacity margin {margin[0]:.3g} N)")))
     if np.any(bad[1:]):
         i = 1 + int(np.argmax(bad[1:]))
         k = _segment_at(sc, float(t[i]))
         found.append(loaded.issue(("trajectory", k), (
             f"the reference path is not wrench-feasible at {int(np.sum(bad))} of {t.size} "
             f"checked samples, first at t = {t[i]:.4g} s (smallest capacity margin "
-            f"{np.nanmin(check.margin):.3g} N): the cables cannot produce the wrench it needs "
+            f"{np.nanmin(margin):.3g} N): the cables cannot produce the wrench it needs "
             "and tracking will fail there")))
     return found
 

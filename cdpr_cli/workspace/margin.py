@@ -53,6 +53,7 @@ distance (scaled units, N) of a corner to ``Z``. Wrench closure is false there.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from itertools import combinations
 from typing import NamedTuple
 
@@ -92,8 +93,13 @@ class SubsetTables(NamedTuple):
     nonbasis: IntArray
 
 
+@lru_cache(maxsize=4)
 def subset_tables(m: int) -> SubsetTables:
-    """Enumerate the C(m, 5) five-column subsets as (missing basis, non-basis) pairs."""
+    """Enumerate the C(m, 5) five-column subsets as (missing basis, non-basis) pairs.
+
+    Cached (read-only arrays): with 30 cables building them takes ~1 s, more than the
+    margins of a few poses, and the path checks call this once per slice of poses.
+    """
     if m < 6:
         raise ValueError("need at least 6 columns")
     r = m - 6
@@ -106,11 +112,14 @@ def subset_tables(m: int) -> SubsetTables:
                 rows_s.append(s)
                 rows_m.append([*miss] + [-1] * (6 - len(miss)))
                 rows_t.append([*nb] + [-1] * (5 - len(nb)))
-    return SubsetTables(
+    tables = SubsetTables(
         np.array(rows_s, dtype=np.int64),
         np.array(rows_m, dtype=np.int64).reshape(-1, 6),
         np.array(rows_t, dtype=np.int64).reshape(-1, 5),
     )
+    for array in tables:
+        array.flags.writeable = False
+    return tables
 
 
 @numba.njit(cache=True)
