@@ -48,20 +48,43 @@ def caspr(
     force: bool = FORCE,
     debug: bool = DEBUG_OPTION,
 ) -> None:
-    """Write a scenario from a CASPR model (bodies, cables and optionally a trajectory)."""
+    """Write a scenario from a CASPR model (bodies, cables and optionally a trajectory).
+
+    The output follows the rules of every command's outputs: a folder, FIFO, device,
+    symbolic link or one of the inputs is refused (also with --force), and the file
+    appears whole or not at all.
+
+    Examples:
+
+        cdpr import caspr scenarios/robots/caspr/CoGiRo/CoGiRo_bodies.xml
+        scenarios/robots/caspr/CoGiRo/CoGiRo_cables.xml -o results/cogiro.yaml
+
+        cdpr import caspr scenarios/robots/caspr/CAROCA/CAROCA_bodies.xml
+        scenarios/robots/caspr/CAROCA/CAROCA_cables.xml --trajectories
+        scenarios/robots/caspr/CAROCA/CAROCA_trajectories.xml --trajectory traj_1
+    """
     from cdpr_cli.importers.caspr import import_caspr
 
-    if output is not None and output.exists() and not force:
-        fail(f"error: {output} exists; pass --force to overwrite it")
+    inputs = [bodies, cables, *([trajectories] if trajectories else [])]
     with reported_errors(debug):
+        if output is not None:
+            from cdpr_cli.io.output import check_output
+
+            # a FIFO, device, folder, symlink or one of the inputs is refused even with
+            # --force, before anything is read
+            check_output(output, inputs)
+            if output.exists() and not force:
+                fail(f"error: {output} exists; pass --force to overwrite it")
         result = import_caspr(bodies, cables, trajectories=trajectories, trajectory=trajectory,
                               cable_set=cable_set,
                               approximate_orientation=approximate_orientation, name=name)
-    for note in result.notes:
-        err(f"note: {note}")
-    if output is None:
-        print(result.text, end="", flush=True)
-        return
-    output.parent.mkdir(parents=True, exist_ok=True)
-    output.write_text(result.text, encoding="utf-8")
+        for note in result.notes:
+            err(f"note: {note}")
+        if output is None:
+            print(result.text, end="", flush=True)
+            return
+        from cdpr_cli.io.output import atomic_file
+
+        with atomic_file(output, inputs) as fh:  # appears whole or not at all
+            fh.write(result.text)
     err(f"wrote {output}")

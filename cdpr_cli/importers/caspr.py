@@ -144,6 +144,10 @@ def _fail(file: str, el: XmlElement | None, what: str, message: str) -> Scenario
     return ScenarioError([_issue(file, el, what, message)])
 
 
+MAX_XML_BYTES = 16 * 1024 * 1024
+"""Largest CASPR file read, bytes (CASPR's largest model file is about 40 kB)."""
+
+
 def parse_xml(path: str | Path) -> XmlElement:
     """Read an XML file safely into :class:`XmlElement` nodes with line numbers.
 
@@ -157,13 +161,20 @@ def parse_xml(path: str | Path) -> XmlElement:
     """
     file = str(path)
     try:
-        data = Path(file).read_bytes()
+        with open(file, "rb") as fh:
+            data = fh.read(MAX_XML_BYTES + 1)  # bounded: /dev/zero or a FIFO ends here
     except FileNotFoundError:
         raise ScenarioError([Issue(file, 0, 0, "", "no such file")]) from None
     except IsADirectoryError:
         raise ScenarioError([Issue(file, 0, 0, "", "is a directory, not a file")]) from None
     except PermissionError:
         raise ScenarioError([Issue(file, 0, 0, "", "permission denied")]) from None
+    except OSError as exc:
+        raise ScenarioError([Issue(file, 0, 0, "", f"cannot be read: "
+                                                    f"{exc.strerror or exc}")]) from None
+    if len(data) > MAX_XML_BYTES:
+        raise ScenarioError([Issue(file, 0, 0, "", f"too large: more than {MAX_XML_BYTES:,} "
+                                                    "bytes; a CASPR model file is a few kB")])
     parser = expat.ParserCreate()
     parser.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
     stack: list[XmlElement] = []
@@ -213,6 +224,11 @@ def parse_xml(path: str | Path) -> XmlElement:
     except Refused as exc:
         raise ScenarioError([Issue(file, parser.CurrentLineNumber,
                                    parser.CurrentColumnNumber + 1, "", str(exc))]) from None
+    except (LookupError, ValueError, UnicodeError) as exc:  # e.g. encoding="x-unknown"
+        raise ScenarioError([Issue(file, parser.CurrentLineNumber or 1,
+                                   parser.CurrentColumnNumber + 1, "",
+                                   f"cannot be decoded: {_clip(str(exc))} (CASPR files are "
+                                   "UTF-8)")]) from None
     if not root:
         raise ScenarioError([Issue(file, 0, 0, "", "no XML element in the file")])
     return root[0]
@@ -220,7 +236,8 @@ def parse_xml(path: str | Path) -> XmlElement:
 
 def _numbers(file: str, el: XmlElement | None, text: str | None, n: int, what: str
              ) -> list[float]:
-    """Parse ``n`` whitespace-separated finite numbers."""
+    """Parse ``n`` whitespace-separated finite numbers of magnitude at most
+    :data:`MAX_NUMBER` (so no product of two overflows)."""
     if el is None or text is None:
         raise _fail(file, el, what, f"missing {what} ({n} number{'s' if n > 1 else ''})")
     parts = text.split()
@@ -230,8 +247,22 @@ def _numbers(file: str, el: XmlElement | None, text: str | None, n: int, what: s
         values = []
     if len(values) != n or not all(math.isfinite(v) for v in values):
         want = "a finite number" if n == 1 else f"{n} finite numbers"
-        raise _fail(file, el, what, f"{what} must be {want}, got {text!r}")
+        raise _fail(file, el, what, f"{what} must be {want}, got {_clip(text)!r}")
+    big = [v for v in values if abs(v) > MAX_NUMBER]
+    if big:
+        raise _fail(file, el, what, f"{what}: {big[0]:g} is out of range (a CASPR model's "
+                    f"numbers are at most {MAX_NUMBER:g} in magnitude)")
     return values
+
+
+MAX_NUMBER = 1e15
+"""Largest magnitude of a number in a CASPR file (m, kg, N, N/m): the stiffest cable's K
+is ~1e9; 1e15 leaves every product (the parallel-axis theorem squares the COM) finite."""
+
+
+def _clip(text: str, n: int = 60) -> str:
+    """``text`` cut to ``n`` characters for a message."""
+    return text if len(text) <= n else text[: n - 3] + "..."
 
 
 def _child_numbers(file: str, parent: XmlElement, tag: str, n: int) -> tuple[list[float],
@@ -711,6 +742,20 @@ def _vec(values: Sequence[float] | FloatArray) -> str:
     return "[" + ", ".join(_num(v) for v in values) + "]"
 
 
+_SAFE = re.compile(r"[A-Za-z0-9_./+=:() -]*")
+
+
+def _safe(text: str, quote: bool = False) -> str:
+    """``text`` as it may appear in a YAML comment or a message: as is (in single quotes
+    with ``quote``) when made of letters, digits and plain punctuation only, else as a
+    JSON string (a valid YAML double-quoted scalar) whose escapes leave no line break,
+    U+2028, control character or non-ASCII character: nothing read from an input file
+    can end a comment and inject YAML."""
+    if _SAFE.fullmatch(text) and "'" not in text:
+        return f"'{text}'" if quote else text
+    return json.dumps(text, ensure_ascii=True)
+
+
 def _name(text: str) -> str:
     """A scenario name (file-name safe) from a robot or file name."""
     out = re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._-")
@@ -848,8 +893,8 @@ def _render(body: CasprBody, cset: CasprCableSet, traj: CasprTrajectory | None,
     w(f"description: {json.dumps(desc)}")
     w("# Generated by `cdpr import caspr` from")
     for f in (body.file, cset.file, *((traj.file,) if traj else ())):
-        w(f"#   {f}")
-    w(f"# CASPR (github.com/darwinlau/CASPR, BSD-3): cable set {cset.id!r}"
+        w(f"#   {_safe(f)}")
+    w(f"# CASPR (github.com/darwinlau/CASPR, BSD-3): cable set {_safe(cset.id, quote=True)}"
       + (" (the file's default)" if cset.default else "") + ".")
     w("# Frames: the platform frame is CASPR's link frame (origin at the joint point), with")
     w("# the centre of mass at com_location (robot.platform.com). Our R = Rz Ry Rx, CASPR's")
@@ -892,13 +937,14 @@ def _render(body: CasprBody, cset: CasprCableSet, traj: CasprTrajectory | None,
     for c, d in zip(cset.cables, platform, strict=True):
         extra = ""
         if c.stiffness is not None:
-            extra = f"; {c.kind} K = EA = {_num(c.stiffness)} N (not modelled: ideal cable)"
+            extra = f"; {_safe(c.kind)} K = EA = {_num(c.stiffness)} N (not modelled: ideal cable)"
         pulley = "" if c.pulley is None else (
             f", pulley: {{radius: {_num(c.pulley[0])}, axis: {_vec(c.pulley[1])}}}")
         if c.pulley is not None:
             extra += "; base_rotating_pulley: base = fixed_location, axis = cable_entry_vector"
-        w(f"    - {{base: {_vec(c.base)}, platform: {_vec(d)}{pulley}}}   # {c.name!r}, "
-          f"{Path(cset.file).name}:{c.line}{extra}")
+        label = _safe(c.name, quote=True)
+        w(f"    - {{base: {_vec(c.base)}, platform: {_vec(d)}{pulley}}}   # {label}, "
+          f"{_safe(Path(cset.file).name)}:{c.line}{extra}")
     stiff = [c for c in cset.cables if c.stiffness is not None]
     if stiff:
         notes.append(f"{len(stiff)} cable_linear_spring cable(s): K (EA, N) kept as a comment, "
@@ -924,15 +970,16 @@ def _render(body: CasprBody, cset: CasprCableSet, traj: CasprTrajectory | None,
     if traj is None:
         w(f"  - {{type: hold, duration: {_num(hold)}}}   # no CASPR trajectory imported")
     else:
-        w(f"  # CASPR {traj.kind} {traj.id!r}: rest-to-rest quintic segments between its "
+        tid = _safe(traj.id, quote=True)
+        w(f"  # CASPR {_safe(traj.kind)} {tid}: rest-to-rest quintic segments between its "
           "points, as our line segments.")
         for k, seg in enumerate(segments, start=1):
-            comment = f"CASPR q = {_vec(traj.q[k])}, {Path(traj.file).name}:{seg.line}"
+            comment = f"CASPR q = {_vec(traj.q[k])}, {_safe(Path(traj.file).name)}:{seg.line}"
             if seg.rotation_change:
                 ang, dist = seg.deviation
                 comment += (f"; orientation changes: linear in our angles instead of CASPR's "
                             f"slerp, up to {ang:.3g} rad and {dist:.3g} m (COM) apart")
-                notes.append(f"segment {k} of {traj.id!r}: orientation interpolated in our "
+                notes.append(f"segment {k} of {tid}: orientation interpolated in our "
                              f"Euler angles, not by slerp; up to {ang:.3g} rad and {dist:.3g} "
                              "m from CASPR's path between the ends")
             if np.array_equal(seg.to, initial if k == 1 else segments[k - 2].to):
@@ -941,7 +988,7 @@ def _render(body: CasprBody, cset: CasprCableSet, traj: CasprTrajectory | None,
                 w(f"  - {{type: line, to: {_vec(seg.to)}, duration: {_num(seg.duration)}}}"
                   f"   # {comment}")
         if traj.times[0] != 0.0:
-            notes.append(f"trajectory {traj.id!r} starts at t = {traj.times[0]:g} s in CASPR, "
+            notes.append(f"trajectory {tid} starts at t = {traj.times[0]:g} s in CASPR, "
                          "at 0 here")
     w("# Controller, allocator and time step are not in CASPR's model files: this project's")
     w("# defaults for a heavy platform (those of scenarios/cogiro.yaml).")

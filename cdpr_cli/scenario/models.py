@@ -176,6 +176,11 @@ NonNegVec6 = Annotated[
     _of_length(6),
 ]
 Mat3 = Annotated[tuple[Vec3, Vec3, Vec3], _of_length(3)]
+MAX_COM_OFFSET = 1e3
+"""Largest coordinate of a centre of mass off the platform origin, m (1e200 overflowed
+the gravity moment)."""
+ComFloat = Annotated[Float, Field(ge=-MAX_COM_OFFSET, le=MAX_COM_OFFSET)]
+ComVec3 = Annotated[tuple[ComFloat, ComFloat, ComFloat], _of_length(3)]
 ZERO6: tuple[float, float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
@@ -250,9 +255,10 @@ class Platform(_Model):
         principal moments are a real body's (each at most the sum of the other two)
         and differ by at most 1e9 times. Exactly one of ``size`` and ``inertia`` is given.
     com : Vec3 or None
-        Centre of mass in the platform frame, m; None (the default) is the platform
-        origin. Gravity then has a moment about the origin, and the dynamics, the
-        controller's model and the workspace's required wrench account for it.
+        Centre of mass in the platform frame, m, each coordinate within +-1e3; None (the
+        default) is the platform origin. Gravity then has a moment about the origin, and
+        the dynamics, the controller's model and the workspace's required wrench account
+        for it.
     """
 
     mass: PosFloat
@@ -264,7 +270,7 @@ class Platform(_Model):
         ]
         | None
     ) = None
-    com: Vec3 | None = None
+    com: ComVec3 | None = None
 
     @model_validator(mode="after")
     def _one_of(self) -> Platform:
