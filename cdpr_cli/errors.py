@@ -53,6 +53,14 @@ def _printable(text: str) -> str:
                    else repr(c)[1:-1] for c in text)
 
 
+def printable_lines(text: str) -> str:
+    """``text`` for a terminal: each line through the escaping of :class:`Issue` (control
+    characters, terminal escape sequences and lone surrogates shown as escapes), the
+    line breaks kept. For text built from files a user may not have written (a swept
+    value, a ``summary.csv`` cell)."""
+    return "\n".join(_printable(line) for line in text.split("\n"))
+
+
 class ScenarioError(CdprError):
     """A scenario file (or an option standing in for one of its fields) is invalid.
 

@@ -27,6 +27,7 @@ from cdpr_cli.cli.common import (
     reported_errors,
     simulation_notice,
 )
+from cdpr_cli.errors import printable_lines
 
 
 class _DefaultRun(TyperGroup):
@@ -207,8 +208,8 @@ def run_command(
             return
         where = (f"Dask ({dask})" if dask else "this process" if n_jobs == 1
                  else f"{n_jobs} local processes")
-        err(f"sweep {spec.name}: {len(p.cases)} cases on {where} -> {out_dir} (store: "
-            f"{spec.store}, about {p.disk_bytes / 1e6:.3g} MB)")
+        err(f"sweep {printable_lines(spec.name)}: {len(p.cases)} cases on {where} -> "
+            f"{out_dir} (store: {spec.store}, about {p.disk_bytes / 1e6:.3g} MB)")
         notice = simulation_notice("simulation kernels (each worker loads them)")
         notice.start()
         progress = _Progress(not quiet, notice)
@@ -231,7 +232,7 @@ def run_command(
         from cdpr_cli.study.summary import read_summary
 
         man, rows = read_summary(out_dir)
-        print(group_table(man, rows))
+        print(printable_lines(group_table(man, rows)))
         if not no_report:
             page = write_report(out_dir)
             err(f"report: {page}")
@@ -245,8 +246,8 @@ def _print_dry_run(p: Any, out_dir: Path) -> None:
     from cdpr_cli.study.runner import first_cases
 
     spec = p.spec
-    print(f"sweep {spec.name}: {len(p.cases)} cases = {spec.n_grid} grid point(s) x "
-          f"{spec.n_draws} draw(s) x {spec.seeds or 1} seed(s); every case is valid")
+    print(f"sweep {printable_lines(spec.name)}: {len(p.cases)} cases = {spec.n_grid} grid "
+          f"point(s) x {spec.n_draws} draw(s) x {spec.seeds or 1} seed(s); every case is valid")
     print(f"base: {spec.base}; store: {spec.store}"
           + (f" (every {spec.stride}th sample)" if spec.store == "decimated" else ""))
     print(f"disk: about {p.disk_bytes / 1e6:.3g} MB in {out_dir}")
@@ -254,7 +255,7 @@ def _print_dry_run(p: Any, out_dir: Path) -> None:
     if shown:
         print(f"first {len(shown)} case(s):")
         for c in shown:
-            print("  " + ", ".join(f"{k}={v}" for k, v in c.items()))
+            print(printable_lines("  " + ", ".join(f"{k}={v}" for k, v in c.items())))
 
 
 @app.command("report")
@@ -268,5 +269,5 @@ def report_command(
         from cdpr_cli.study.summary import read_summary
 
         man, rows = read_summary(folder)
-        print(group_table(man, rows))
+        print(printable_lines(group_table(man, rows)))
         err(f"report: {write_report(folder)}")

@@ -154,13 +154,62 @@ def expand(spec: SweepSpec) -> list[Case]:
     return cases
 
 
+PLAN_BYTES_PER_CASE = 32_000
+"""Peak memory of planning one case (its overrides and validated scenario), B: measured
+31 kB per case over 2,000 cases of case 2 (tracemalloc)."""
+
+
 def check_size(spec: SweepSpec, max_cases: int = MAX_CASES) -> None:
-    """Refuse a sweep with more than ``max_cases`` cases, before expanding it."""
+    """Refuse a sweep with more than ``max_cases`` cases, or whose planning would need
+    more memory than the machine has (whatever ``--max-cases`` says), before expanding
+    it."""
     if spec.n_cases > max_cases:
         raise SweepTooLargeError(
             f"the sweep has {spec.n_cases:,} cases (grid {spec.n_grid} x draws {spec.n_draws}"
             f" x seeds {spec.seeds or 1}), more than the limit of {max_cases:,}; "
             "raise it with --max-cases N if that is what you want")
+    from cdpr_cli.sim.budget import BASE_MEMORY_BYTES, available_memory, human_bytes
+
+    need = BASE_MEMORY_BYTES + spec.n_cases * PLAN_BYTES_PER_CASE
+    avail = available_memory()
+    if avail is not None and need > avail:
+        raise SweepTooLargeError(
+            f"the sweep has {spec.n_cases:,} cases: validating them needs about "
+            f"{human_bytes(need)} of memory, more than the {human_bytes(avail)} available; "
+            "split it into smaller sweeps")
+
+
+def check_runnable(cases: Sequence[Case], models: Sequence[Any]) -> None:
+    """Refuse the sweep when ``cdpr run`` would refuse one of its cases before its loop:
+    the resource limits of :func:`cdpr_cli.sim.budget.run_limits` and the kernel inputs
+    (elastic substeps, allocator and cable count, ...), before any case starts.
+
+    Raises
+    ------
+    SweepTooLargeError
+        Naming the first cases refused (at most 3) and why.
+    """
+    from cdpr_cli.sim.budget import estimate_run, run_limits
+    from cdpr_cli.sim.runner import build_setup
+
+    refused: list[str] = []
+    count = 0
+    for case, model in zip(cases, models, strict=True):
+        reasons = run_limits(estimate_run(model))
+        if not reasons:
+            try:
+                build_setup(model)
+            except ScenarioError as exc:
+                reasons = [f"{i.path}: {i.message}" for i in exc.issues]
+        if reasons:
+            count += 1
+            if len(refused) < 3:
+                what = ", ".join(case.overrides) or "the base scenario"
+                refused.append(f"case {case.index} ({what}): {'; '.join(reasons)}")
+    if refused:
+        raise SweepTooLargeError(
+            f"{count:,} of {len(cases):,} cases would be refused by cdpr run: "
+            + " | ".join(refused) + ("" if count <= 3 else " | ..."))
 
 
 def validate_cases(spec: SweepSpec, base_text: str, cases: Sequence[Case]) -> list[Any]:

@@ -20,6 +20,7 @@ from cdpr_cli.study.cases import (
     Case,
     SweepTooLargeError,
     cases_digest,
+    check_runnable,
     check_size,
     disk_estimate,
     expand,
@@ -80,6 +81,7 @@ def plan(spec: SweepSpec, max_cases: int = MAX_CASES) -> Plan:
     base_text = read_text(spec.base)
     cases = expand(spec)
     models = validate_cases(spec, base_text, cases)
+    check_runnable(cases, models)
     base_seed = int(models[0].seed) if cases and spec.seeds is None else 0
     return Plan(spec, base_text, base_seed, cases, cases_digest(base_text, cases),
                 disk_estimate(spec, models), columns(spec))

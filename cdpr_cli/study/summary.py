@@ -96,6 +96,57 @@ def manifest(spec: SweepSpec, base_text: str, digest: str, cols: Sequence[str],
     }
 
 
+MAX_MANIFEST_BYTES = 16 * 1024 * 1024
+"""Largest ``sweep.json`` read (it holds the sweep and base texts: a few kB)."""
+
+
+def load_manifest(path: Path) -> dict[str, Any]:
+    """Read and check a ``sweep.json``: every field the commands use, with its type.
+
+    Raises
+    ------
+    SweepFolderError
+        Missing, unreadable, too large, not JSON, or a field missing or of the wrong type
+        (a tampered or foreign file): one sentence naming the field.
+    """
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_MANIFEST_BYTES + 1)
+    except FileNotFoundError:
+        raise SweepFolderError(f"{path.parent}: not a sweep folder (no {MANIFEST})") from None
+    except OSError as exc:
+        raise SweepFolderError(f"{path}: unreadable: {exc.strerror or exc}") from None
+    if len(data) > MAX_MANIFEST_BYTES:
+        raise SweepFolderError(f"{path}: too large for a sweep manifest")
+    try:
+        man = json.loads(data.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError) as exc:
+        raise SweepFolderError(f"{path}: unreadable: not JSON ({exc})") from None
+    if not isinstance(man, dict) or man.get("format") != FORMAT:
+        raise SweepFolderError(f"{path}: not a cdpr sweep manifest")
+
+    def bad(key: str, want: str) -> SweepFolderError:
+        return SweepFolderError(f"{path}: field {key!r} must be {want}; the file was changed "
+                                "by hand or is damaged (start again with --overwrite)")
+
+    for key in ("name", "base", "store", "base_text", "cases_sha256"):
+        if not isinstance(man.get(key), str):
+            raise bad(key, "a string")
+    n = man.get("n_cases")
+    if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n <= 10**9:
+        raise bad("n_cases", "a whole number of cases")
+    s = man.get("stride")
+    if s is not None and (isinstance(s, bool) or not isinstance(s, int) or s < 1):
+        raise bad("stride", "a whole number >= 1")
+    for key in ("grid", "random", "columns"):
+        items = man.get(key)
+        if not isinstance(items, list) or not all(isinstance(v, str) for v in items):
+            raise bad(key, "a list of strings")
+    if not {"index", "status"} <= set(man["columns"]):
+        raise bad("columns", "a list of the summary's columns (index, status, ...)")
+    return man
+
+
 def _atomic_write(path: Path, data: bytes) -> None:
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
@@ -123,11 +174,7 @@ def prepare_folder(out_dir: Path, man: dict[str, Any], *, resume: bool, overwrit
         if not path.is_file():
             raise SweepFolderError(f"{out_dir}: nothing to resume (no {MANIFEST}); run without "
                                    "--resume to start the sweep")
-        try:
-            old = json.loads(path.read_text())
-        except (OSError, ValueError) as exc:
-            raise SweepFolderError(f"{path}: unreadable ({exc}); start again with "
-                                   "--overwrite") from None
+        old = load_manifest(path)
         diffs = [k for k in ("base_text", "cases_sha256", "n_cases", "store", "stride",
                              "columns") if old.get(k) != man.get(k)]
         if diffs:
@@ -142,6 +189,16 @@ def prepare_folder(out_dir: Path, man: dict[str, Any], *, resume: bool, overwrit
             f"{out_dir}: the folder is not empty ({', '.join(entries[:5])}"
             f"{', ...' if len(entries) > 5 else ''}); use --resume to finish the sweep in it, "
             "--overwrite to start it again, or another -o folder")
+    if entries and overwrite:
+        # only a sweep's own folder is cleared: a folder of user files without a
+        # manifest keeps them all (its `cases` or `report` may be the user's)
+        path = out_dir / MANIFEST
+        if not path.is_file():
+            raise SweepFolderError(
+                f"{out_dir}: --overwrite replaces a sweep's own files, but this folder holds "
+                f"no sweep (no {MANIFEST}) and is not empty ({', '.join(entries[:5])}"
+                f"{', ...' if len(entries) > 5 else ''}); give another -o folder")
+        load_manifest(path)  # a damaged one is said so, nothing is removed
     if overwrite:
         for name in OWNED:
             p = out_dir / name
@@ -173,6 +230,7 @@ def read_rows(path: Path, cols: Sequence[str], n_cases: int) -> dict[int, dict[s
         row = dict(zip(cols, values, strict=True))
         try:
             index = int(row["index"])
+            int(row.get("group") or 0)  # the report groups by it
         except ValueError:
             continue
         if 0 <= index < n_cases and row["status"]:
@@ -280,14 +338,6 @@ def write_h5(path: Path, cols: Sequence[str], rows: Sequence[dict[str, str]]) ->
 
 def read_summary(out_dir: Path) -> tuple[dict[str, Any], list[dict[str, str]]]:
     """The manifest and rows of a sweep folder (for reports)."""
-    path = out_dir / MANIFEST
-    try:
-        man = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise SweepFolderError(f"{out_dir}: not a sweep folder (no {MANIFEST})") from None
-    except (OSError, ValueError) as exc:
-        raise SweepFolderError(f"{path}: unreadable: {exc}") from None
-    if man.get("format") != FORMAT:
-        raise SweepFolderError(f"{path}: not a cdpr sweep manifest")
+    man = load_manifest(out_dir / MANIFEST)
     rows = read_rows(out_dir / SUMMARY_CSV, man["columns"], int(man["n_cases"]))
     return man, [rows[i] for i in sorted(rows)]
