@@ -284,3 +284,29 @@ def test_cli_modules_import_no_numeric_stack() -> None:
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           cwd=ROOT, timeout=60)
     assert proc.stdout.strip() == "[]", proc.stderr
+
+
+def test_many_cables_aggregate_the_tension_figure(tmp_path: Path) -> None:
+    """40 cables: one tension axis per run, not 40 (the figure stays a page high)."""
+    import numpy as np
+    import yaml
+    from PIL import Image
+
+    doc = yaml.safe_load((Path(__file__).resolve().parents[1] / "scenarios" / "case1.yaml")
+                         .read_text())
+    rng = np.random.default_rng(40)
+    eight = doc["robot"]["cables"]
+    doc["robot"]["cables"] = [
+        {"base": [float(v) + 0.01 * rng.normal() for v in eight[i % 8]["base"]],
+         "platform": [float(v) + 0.001 * rng.normal() for v in eight[i % 8]["platform"]]}
+        for i in range(40)]
+    scenario = tmp_path / "m40.yaml"
+    scenario.write_text(yaml.safe_dump(doc))
+    r = subprocess.run([sys.executable, "-m", "cdpr_cli", "compare", str(scenario),
+                        "--allocators", "bvls,nullspace", "--set", "simulation.duration=0.05",
+                        "-o", str(tmp_path / "rep")], capture_output=True, text=True,
+                       timeout=600, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    with Image.open(tmp_path / "rep" / "cable_tensions.png") as im:
+        width, height = im.size
+    assert height < 1.2 * width  # 20 rows of cable axes would be 4x taller than wide

@@ -8,6 +8,7 @@ from the file.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import h5py
 import numpy as np
@@ -193,7 +194,7 @@ def test_mp4_side_by_side_has_the_planned_frames(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.stderr  # type: ignore[attr-defined]
     frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(out))
     assert frames == 21 and seconds == pytest.approx(2.1, abs=0.05)
-    assert not list(tmp_path.glob(".*partial*"))
+    assert not list(tmp_path.glob(".*partial*")) and not list(tmp_path.glob(".*.tmp-*"))
 
 
 @pytest.mark.parametrize(("args", "message"), [
@@ -201,6 +202,11 @@ def test_mp4_side_by_side_has_the_planned_frames(tmp_path: Path) -> None:
     (["-o", "x.gif", "--view", "30"], "--view"),
     (["-o", "x.gif", "--from", "99"], "outside the run"),
     (["-o", "x.gif", "--fps", "0"], "--fps"),
+    (["-o", "x.gif", "--fps", "1e-300"], "--fps must be between"),
+    (["-o", "x.gif", "--fps", "1e300"], "--fps must be between"),
+    (["-o", "x.gif", "--fps", "nan"], "--fps must be between"),
+    (["-o", "x.gif", "--dpi", "0"], "--dpi must be between"),
+    (["-o", "x.gif", "--dpi", "nan"], "--dpi must be between"),
 ])
 def test_bad_requests_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
     path = write_synthetic_results(tmp_path / "r.h5", n=101)
@@ -215,3 +221,88 @@ def test_not_a_results_file_exits_2(tmp_path: Path) -> None:
     bad.write_text("nope")
     result = cdpr("animate", bad, "-o", tmp_path / "x.gif")
     assert result.exit_code == 2 and "not an HDF5 file" in result.stderr  # type: ignore[attr-defined]
+
+
+def _subprocess(*args: object, cwd: Path) -> Any:
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "cdpr_cli", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_output_rules_before_rendering(tmp_path: Path) -> None:
+    """Its own input, a symlink, a FIFO and a folder are refused at once (nothing rendered,
+    the input intact)."""
+    import os
+
+    path = write_synthetic_results(tmp_path / "r.h5", n=101)
+    before = path.read_bytes()
+    link = tmp_path / "l.gif"
+    link.symlink_to(tmp_path / "elsewhere.gif")
+    fifo = tmp_path / "f.gif"
+    os.mkfifo(fifo)
+    folder = tmp_path / "d.gif"
+    folder.mkdir()
+    renamed = tmp_path / "r.gif"  # the input under a .gif name
+    os.link(path, renamed)
+    for out, words in ((renamed, "is the input"), (link, "symbolic link"), (fifo, "FIFO"),
+                       (folder, "directory")):
+        r = _subprocess("animate", path, "-o", out, cwd=tmp_path)
+        assert r.returncode == 2, (out, r.stderr)
+        assert words in r.stderr and "animating" not in r.stderr, r.stderr
+    assert path.read_bytes() == before
+    assert not (tmp_path / "elsewhere.gif").exists()
+
+
+def test_two_animations_to_one_output_use_their_own_temporary_files(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    path = write_synthetic_results(tmp_path / "r.h5", n=201)
+    out = tmp_path / "v.gif"
+    procs = [subprocess.Popen([sys.executable, "-m", "cdpr_cli", "animate", str(path), "-o",
+                               str(out), "--fps", "10", "--dpi", "30", "-q", "--view", view],
+                              cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+             for view in ("-60,20", "30,25")]
+    for p in procs:
+        _, err = p.communicate(timeout=300)
+        assert p.returncode == 0, err
+    from PIL import Image
+
+    with Image.open(out) as im:
+        assert im.n_frames == 21  # one whole animation, not a mix
+    assert not list(tmp_path.glob(".*.tmp-*"))
+
+
+@pytest.mark.parametrize(("edit", "words"), [
+    (lambda f: f["robot/base_points"].resize((3, 3)), "robot/base_points"),
+    (lambda f: f["robot/platform_points"].__setitem__((0, 0), np.nan), "not finite"),
+    (lambda f: f.attrs.__setitem__("dt", 0.0), "attribute 'dt'"),
+    (lambda f: f.attrs.__setitem__("dt", -0.01), "attribute 'dt'"),
+    (lambda f: f.attrs.__setitem__("dt", "fast"), "attribute 'dt'"),
+])
+def test_crafted_results_files_are_refused_by_every_command(tmp_path: Path, edit: Any,
+                                                            words: str) -> None:
+    path = write_synthetic_results(tmp_path / "r.h5", n=101)
+    with h5py.File(path, "r+") as f:
+        data = f["robot/base_points"][()]  # made resizable, for the first edit
+        del f["robot/base_points"]
+        f.create_dataset("robot/base_points", data=data, maxshape=(None, None))
+        edit(f)
+    for args in (("animate", path, "-o", tmp_path / "x.gif"), ("export", path, "-o",
+                                                                tmp_path / "x.csv"),
+                 ("compare", path, "-o", tmp_path / "rep")):
+        r = _subprocess(*args, cwd=tmp_path)
+        assert r.returncode == 2, (args, r.stderr)
+        assert words in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
+def test_a_frame_count_beyond_the_limit_is_refused_before_rendering(tmp_path: Path) -> None:
+    """A GIF keeps its frames in memory: 4,001 frames (every sample at 120 fps) exceed its
+    3,000; the MP4 of the same takes them."""
+    path = write_synthetic_results(tmp_path / "r.h5", n=4001)
+    r = _subprocess("animate", path, "-o", tmp_path / "x.gif", "--fps", "120", "--speed",
+                    "0.001", cwd=tmp_path)
+    assert r.returncode == 2 and "4,001 frames" in r.stderr, r.stderr
+    assert "animating" not in r.stderr and not (tmp_path / "x.gif").exists()

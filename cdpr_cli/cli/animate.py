@@ -18,7 +18,7 @@ OUTPUT_OPTION: Any = typer.Option(
     ..., "--output", "-o", metavar="OUT", show_default=False,
     help="The video: .mp4 (H.264, ffmpeg from imageio-ffmpeg) or .gif (pillow).",
 )
-FPS_OPTION: Any = typer.Option(25.0, "--fps", help="Frames per second of video.")
+FPS_OPTION: Any = typer.Option(25.0, "--fps", help="Frames per second of video, 0.1 to 120.")
 SPEED_OPTION: Any = typer.Option(
     None, "--speed", metavar="X",
     help="Simulated seconds per video second (default 1, faster for runs longer than 20 s so "
@@ -29,7 +29,8 @@ TO_OPTION: Any = typer.Option(None, "--to", metavar="T", help="End time, s.")
 VIEW_OPTION: Any = typer.Option(
     None, "--view", metavar="AZ,EL", help="Camera azimuth and elevation in degrees (-60,20)."
 )
-DPI_OPTION: Any = typer.Option(100.0, "--dpi", help="Resolution; the video is 6 inches high.")
+DPI_OPTION: Any = typer.Option(100.0, "--dpi",
+                               help="Resolution, 10 to 600; the video is 6 inches high.")
 QUIET_OPTION: Any = typer.Option(False, "--quiet", "-q", help="No progress bar.")
 
 
@@ -61,6 +62,8 @@ def command(
         from cdpr_cli.report.animation import (
             FORMATS,
             AnimationError,
+            check_frames,
+            check_options,
             load_frames,
             parse_view,
             plan_frames,
@@ -70,10 +73,16 @@ def command(
 
         if output.suffix.lower() not in FORMATS:
             raise AnimationError(f"{output}: the output must end in .mp4 or .gif")
+        check_options(fps, dpi)
         az_el = parse_view(view)
+        from cdpr_cli.io.output import check_output
+
+        # before any work: a folder, FIFO, device, symlink or an input is refused
+        check_output(output, files)
         began = time.perf_counter()
         t0, t1, dt = run_span(files)
         timing = plan_frames(t0, t1, dt, fps, speed, start, stop)
+        check_frames(len(timing.times), output.suffix.lower(), timing.fps)
         runs = [load_frames(p, timing.times) for p in files]
         labels = [r.label for r in runs]
         if len(set(labels)) < len(labels):  # same scenario and allocator: tell them apart

@@ -9,6 +9,7 @@ one, is refused with a :class:`~cdpr_cli.errors.ResultsFileError` saying why.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -350,6 +351,10 @@ def checked_dataset(f: Any, name: str, shown: str, *, numeric: bool = True) -> A
     return obj
 
 
+def _clip(text: str, n: int = 40) -> str:
+    return text if len(text) <= n else text[: n - 3] + "..."
+
+
 def read_results(path: str | Path, *, series: bool = True) -> RunResults:
     """Load a ``cdpr-results`` HDF5 file.
 
@@ -478,6 +483,9 @@ def _read(f: Any, p: Path, shown: str, load_series: bool) -> RunResults:
     if not np.all(np.isfinite(time)) or (n > 1 and np.any(np.diff(time) <= 0)):
         raise ResultsFileError(shown, "dataset 'time' is not finite and strictly increasing")
     stored = attrs.get("n_samples")
+    if stored is not None and (isinstance(stored, bool) or not isinstance(stored, int)):
+        raise ResultsFileError(shown, f"attribute 'n_samples' is {_clip(repr(stored))}, "
+                                      "expected a whole number")
     if stored is not None and int(stored) != n:
         raise ResultsFileError(
             shown, f"partial results file: n_samples is {stored} but 'time' holds {n} samples"
@@ -515,13 +523,26 @@ def _read(f: Any, p: Path, shown: str, load_series: bool) -> RunResults:
         else:
             series[name] = arr.astype(np.float64)
 
-    robot = {name: load(name).astype(np.float64) for name in ROBOT}
     assert n_cables is not None
-    for name in ("robot/tension_min", "robot/tension_max"):
-        if robot[name].shape not in ((), (1,), (n_cables,)):
+    robot_shapes: dict[str, tuple[tuple[int, ...], ...]] = {
+        "robot/base_points": ((n_cables, 3),), "robot/platform_points": ((n_cables, 3),),
+        "robot/mass": ((), (1,)), "robot/inertia": ((3, 3),), "robot/gravity": ((3,),),
+        "robot/tension_min": ((), (1,), (n_cables,)),
+        "robot/tension_max": ((), (1,), (n_cables,)),
+    }
+    robot = {}
+    for name in ROBOT:  # shapes checked before loading; every command reads these
+        shape = tuple(dataset(name).shape)
+        want = robot_shapes.get(name)
+        if want is not None and shape not in want:
             raise ResultsFileError(
-                shown, f"dataset {name!r} has shape {robot[name].shape}, expected ({n_cables},)"
-            )
+                shown, f"dataset {name!r} has shape {shape}, expected "
+                + " or ".join(str(w) for w in want))
+        robot[name] = load(name).astype(np.float64)
+        if not np.all(np.isfinite(robot[name])):
+            raise ResultsFileError(shown, f"dataset {name!r} holds values that are not finite")
+    if float(np.ravel(robot["robot/mass"])[0]) <= 0:
+        raise ResultsFileError(shown, "dataset 'robot/mass' is not positive")
 
     metrics: dict[str, Any] = {}
     if metrics_in_file:
@@ -582,6 +603,16 @@ def _read(f: Any, p: Path, shown: str, load_series: bool) -> RunResults:
             raise ResultsFileError(shown, "no 'dt' attribute and a single sample")
     attrs.setdefault("n_samples", n)
     attrs.setdefault("n_planned", n)
+    dt = attrs["dt"]
+    if (isinstance(dt, bool) or not isinstance(dt, int | float) or not math.isfinite(dt)
+            or dt <= 0):
+        raise ResultsFileError(shown, f"attribute 'dt' is {_clip(repr(dt))}, expected a "
+                                      "positive number of seconds")
+    for key in ("n_samples", "n_planned", "seed"):
+        v = attrs.get(key)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 0):
+            raise ResultsFileError(shown, f"attribute {key!r} is {_clip(repr(v))}, expected a "
+                                          "whole number")
     if int(attrs["n_planned"]) < n:
         raise ResultsFileError(
             shown, f"n_planned ({attrs['n_planned']}) is smaller than the samples stored ({n})"

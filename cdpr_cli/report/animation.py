@@ -49,6 +49,34 @@ class AnimationError(CdprError):
     """Bad animation request (output type, time window, view)."""
 
 
+MIN_FPS, MAX_FPS = 0.1, 120.0
+"""Frames per second accepted by ``--fps``."""
+
+MIN_DPI, MAX_DPI = 10.0, 600.0
+"""``--dpi`` accepted: the video is 6 inches high, so 60 to 3,600 pixels."""
+
+MAX_FRAMES = {".mp4": 30_000, ".gif": 3_000}
+"""Most frames of a video: 20 min of MP4 at 25 fps; a GIF keeps every frame in memory
+(and a 300-frame side-by-side GIF is already ~14 MB)."""
+
+
+def check_options(fps: float, dpi: float) -> None:
+    """Refuse ``--fps`` or ``--dpi`` outside their ranges (NaN and infinities included)."""
+    if not (math.isfinite(fps) and MIN_FPS <= fps <= MAX_FPS):
+        raise AnimationError(f"--fps must be between {MIN_FPS:g} and {MAX_FPS:g}, got {fps:g}")
+    if not (math.isfinite(dpi) and MIN_DPI <= dpi <= MAX_DPI):
+        raise AnimationError(f"--dpi must be between {MIN_DPI:g} and {MAX_DPI:g}, got {dpi:g}")
+
+
+def check_frames(n: int, suffix: str, fps: float) -> None:
+    """Refuse more than :data:`MAX_FRAMES` frames for the format, before rendering."""
+    limit = MAX_FRAMES[suffix]
+    if n > limit:
+        raise AnimationError(
+            f"{n:,} frames ({n / fps:.4g} s of video at {fps:g} fps), more than the "
+            f"{limit:,} a {suffix} takes; raise --speed, lower --fps or shorten --from/--to")
+
+
 # --- geometry ------------------------------------------------------------------------------
 
 
@@ -621,8 +649,10 @@ def write_animation(runs: Sequence[RunFrames], timing: Timing, out: Path,
     # an even pixel size: H.264 with yuv420p needs it
     w, h = scene.fig.get_size_inches() * dpi
     scene.fig.set_size_inches((2 * round(w / 2)) / dpi, (2 * round(h / 2)) / dpi)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.stem}.partial{suffix}")
+    from cdpr_cli.io.output import check_output, replace_into, temp_name
+
+    out = check_output(out)  # the caller checked it against the inputs
+    tmp = temp_name(out)  # unique per process: two animations never share it
     total = scene.n_frames
     try:
         if suffix == ".gif":
@@ -655,7 +685,7 @@ def write_animation(runs: Sequence[RunFrames], timing: Timing, out: Path,
             finally:
                 if writer is not None:
                     writer.close()
-        tmp.replace(out)
+        replace_into(tmp, out)
     finally:
         if tmp.exists():
             tmp.unlink()

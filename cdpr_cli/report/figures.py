@@ -527,15 +527,47 @@ def tracking_error(runs: Sequence[RunResults], labels: Sequence[str] | None = No
         return fig
 
 
+MAX_CABLE_AXES = 24
+"""Beyond this many cables the tension figure aggregates them (one axis per run)."""
+
+
+def _cable_tensions_aggregated(data: _Runs, m: int) -> Figure:
+    """Tensions of many cables: per run, the band from the smallest to the largest
+    applied tension over the cables at each sample, the median, and the bounds (N)."""
+    fig = _new_figure(2.0 * len(data.runs) + 1.0)
+    axes = np.atleast_1d(fig.subplots(len(data.runs), 1, sharex=True, squeeze=False)[:, 0])
+    for ax, (r, name, colour) in zip(axes, data.items, strict=True):
+        tau = r["tension/applied"]
+        with np.errstate(invalid="ignore"):
+            low, mid, high = (np.nanmin(tau, axis=1), np.nanmedian(tau, axis=1),
+                              np.nanmax(tau, axis=1))
+        tt, lo_ = decimate(r.time, low)
+        th, hi_ = decimate(r.time, high)
+        ax.plot(tt, lo_, color=colour, linewidth=0.8)
+        ax.plot(th, hi_, color=colour, linewidth=0.8)
+        _plot(ax, r.time, mid, color=colour, linewidth=1.2, linestyle="--")
+        for b in (float(np.min(r.tension_min)), float(np.max(r.tension_max))):
+            ax.axhline(b, color="0.25", linestyle="-.", linewidth=0.9, zorder=1)
+        ax.set_title(f"{name}: {r.n_cables} cables, smallest and largest (solid), median "
+                     "(dashed), bounds (dash-dot)", loc="left", pad=2, fontsize=8)
+        ax.set_ylabel("τ [N]")
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"Cable tensions of {m} cables, aggregated — {data.title}")
+    return fig
+
+
 def cable_tensions(runs: Sequence[RunResults], labels: Sequence[str] | None = None) -> Figure:
     """Applied tension of every cable against time (N), with the bounds drawn.
 
     One axis per cable; the requested tension is drawn dotted where it differs from
-    the applied one (an allocator that does not enforce the bounds).
+    the applied one (an allocator that does not enforce the bounds). Beyond
+    :data:`MAX_CABLE_AXES` cables, one axis per run shows the spread over the cables.
     """
     with figure_style():
         data = _prepare(runs, labels)
         m = max(r.n_cables for r in data.runs)
+        if m > MAX_CABLE_AXES:
+            return _cable_tensions_aggregated(data, m)
         rows = math.ceil(m / 2)
         fig = _new_figure(1.55 * rows + 0.9)
         grid = np.atleast_2d(fig.subplots(rows, 2, sharex=True, sharey=True))
