@@ -310,3 +310,21 @@ def test_many_cables_aggregate_the_tension_figure(tmp_path: Path) -> None:
     with Image.open(tmp_path / "rep" / "cable_tensions.png") as im:
         width, height = im.size
     assert height < 1.2 * width  # 20 rows of cable axes would be 4x taller than wide
+
+
+def test_export_format_follows_the_suffix(tmp_path: Path) -> None:
+    good = write_synthetic_results(tmp_path / "ok.h5", n=11)
+    proc = cdpr_process("export", str(good), "-o", str(tmp_path / "c.json"))
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((tmp_path / "c.json").read_text())["data"]["t"][:2] == [0.0, 0.01]
+    proc = cdpr_process("export", str(good), "-o", str(tmp_path / "c.CSV"))
+    assert proc.returncode == 0, proc.stderr
+    assert next(csv.reader(io.StringIO((tmp_path / "c.CSV").read_text())))[0] == "t [s]"
+    for name in ("c.xlsx", "c"):
+        proc = cdpr_process("export", str(good), "-o", str(tmp_path / name))
+        assert proc.returncode == 2 and "csv (.csv), json (.json)" in proc.stderr, proc.stderr
+        assert not (tmp_path / name).exists() and "Traceback" not in proc.stderr
+    proc = cdpr_process("export", str(good), "-o", str(tmp_path / "d.json"), "-f", "csv")
+    assert proc.returncode == 2 and "suffix" in proc.stderr
+    proc = cdpr_process("export", str(good), "-o", str(tmp_path / "d.txt"), "-f", "csv")
+    assert proc.returncode == 0, proc.stderr

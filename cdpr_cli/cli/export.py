@@ -17,19 +17,23 @@ import typer
 from cdpr_cli.cli.common import DEBUG_OPTION, err, output_errors, reported_errors
 
 FILE_ARGUMENT: Any = typer.Argument(..., metavar="FILE.h5", help="A results file of `cdpr run`.")
-FORMAT_OPTION: Any = typer.Option("csv", "--format", "-f", metavar="FORMAT",
-                                  help="csv or json.")
+FORMAT_OPTION: Any = typer.Option(None, "--format", "-f", metavar="FORMAT",
+                                  help="csv or json (default: from the -o suffix, csv on "
+                                       "stdout).")
 OUTPUT_OPTION: Any = typer.Option(None, "--output", "-o", metavar="OUT",
                                   help="Output file (default: stdout).")
 
 
 def command(
     file: Path = FILE_ARGUMENT,
-    fmt: str = FORMAT_OPTION,
+    fmt: str | None = FORMAT_OPTION,
     output: Path | None = OUTPUT_OPTION,
     debug: bool = DEBUG_OPTION,
 ) -> None:
     """Export the time series of a results file to CSV or JSON.
+
+    The format follows the output's suffix (.csv, .json); another suffix is an error
+    unless --format names the format.
 
     Examples:
 
@@ -43,10 +47,11 @@ def command(
         from cdpr_cli.io.output import atomic_file, check_output
         from cdpr_cli.io.reader import read_results
 
-        if fmt not in EXPORT_FORMATS:
+        if fmt is not None and fmt not in EXPORT_FORMATS:
             raise UnknownNameError("export format", fmt, EXPORT_FORMATS)
         if output is not None:
             check_output(output, [file])  # before reading: refuse -o r.h5 for input r.h5
+        fmt = _format_of(output, fmt, EXPORT_FORMATS)
         run = read_results(file)
         if output is None:
             try:
@@ -58,3 +63,28 @@ def command(
         with output_errors(output), atomic_file(output, [file]) as fh:
             export(run, fmt, fh)  # type: ignore[arg-type]
         err(f"{run.label}: {run.n_samples} samples -> {output}")
+
+
+def _format_of(output: Path | None, fmt: str | None, formats: tuple[str, ...]) -> str:
+    """The export format: ``fmt`` if given, else the suffix of ``output`` (csv on stdout).
+
+    Raises
+    ------
+    CdprError
+        An output whose suffix names no format, without ``--format``; or a ``--format``
+        that contradicts a known suffix (``-f csv -o c.json``).
+    """
+    from cdpr_cli.errors import CdprError
+
+    suffix = output.suffix.lower().lstrip(".") if output is not None else ""
+    listed = ", ".join(f"{f} (.{f})" for f in formats)
+    if fmt is None:
+        if output is None:
+            return "csv"
+        if suffix not in formats:
+            raise CdprError(f"{output}: the suffix {('.' + suffix) if suffix else '(none)'} "
+                            f"names no export format; formats: {listed} (or give --format)")
+        return suffix
+    if suffix in formats and suffix != fmt:
+        raise CdprError(f"{output}: --format {fmt} but the suffix says {suffix}; drop one")
+    return fmt
