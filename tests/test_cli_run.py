@@ -90,3 +90,46 @@ def test_no_notice_when_the_kernels_are_cached(case1_path: Path, tmp_path: Path)
     r = _cdpr("run", str(case1_path), "-o", "b.h5", "-q", "--set", "simulation.duration=0.1",
               cwd=tmp_path)
     assert r.returncode == 0 and "compiling" not in r.stderr, r.stderr
+
+
+def test_progress_lines_when_stderr_is_not_a_terminal(case1_path: Path, tmp_path: Path) -> None:
+    """A run of more than 10 s with stderr to a pipe prints a line at least every 10 s."""
+    import re
+
+    r = _cdpr("run", str(case1_path), "--set", "simulation.substeps=60", "--set",
+              "simulation.duration=100", "-o", "r.h5", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    loop = float(re.search(r"samples with bvls in ([0-9.]+) s", r.stderr)[1])  # type: ignore[index]
+    lines = re.findall(r"case1-nominal: [0-9,]+/100,001 samples \(\d+ %\), \d:\d\d:\d\d left",
+                       r.stderr)
+    assert len(lines) >= int(loop // 10.5), r.stderr
+
+
+def test_the_terminal_bar_shows_the_time_left_early(case1_path: Path, tmp_path: Path) -> None:
+    """On a terminal (a pty), every bar drawn from the first one on has an ETA."""
+    import os
+    import pty
+    import re
+
+    master, slave = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-m", "cdpr_cli", "run", str(case1_path),
+                             "--set", "simulation.substeps=100", "-o", "r.h5"], cwd=tmp_path,
+                            stdout=subprocess.DEVNULL, stderr=slave, text=True)
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # the child closed its end
+            break
+        if not data:
+            break
+        chunks.append(data)
+    proc.wait(timeout=600)
+    os.close(master)
+    text = re.sub(r"\x1b\[[0-9;?]*[A-Za-z]", "", b"".join(chunks).decode(errors="replace"))
+    assert proc.returncode == 0, text
+    bars = re.findall(r"(\d+\.\d)%\s+(\S+)", text)
+    assert bars, text
+    assert all(re.fullmatch(r"\d:\d\d:\d\d", eta) and eta != "-:--:--" for pct, eta in bars
+               if float(pct) > 0), bars

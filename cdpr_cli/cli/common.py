@@ -238,10 +238,14 @@ def parse_list(text: str, cast: Callable[[str], Any] = float, sep: str = ",") ->
     return [cast(item.strip()) for item in text.split(sep) if item.strip()]
 
 
-def progress_bar(total: float, description: str, enabled: bool = True) -> Any:
+def progress_bar(total: float, description: str, enabled: bool = True,
+                 eta_field: bool = False) -> Any:
     """A rich progress bar on stderr, or ``None`` when disabled or stderr is not a terminal-like.
 
-    The caller calls ``bar.update(task, completed=...)``; use as a context manager.
+    The caller calls ``bar.update(task, completed=...)``; use as a context manager. With
+    ``eta_field`` the time left is the task's ``eta`` field (``add_task(..., eta=...)``),
+    computed by the caller, instead of rich's estimate (which needs several updates
+    within its window and showed ``-:--:--`` well into a run).
     """
     if not enabled:
         return None
@@ -252,7 +256,7 @@ def progress_bar(total: float, description: str, enabled: bool = True) -> Any:
         TextColumn("{task.description}"),
         BarColumn(),
         TextColumn("{task.percentage:>5.1f}%"),
-        TimeRemainingColumn(),
+        TextColumn("{task.fields[eta]}") if eta_field else TimeRemainingColumn(),
         console=Console(stderr=True),
         transient=True,
     )
@@ -353,13 +357,32 @@ machine (97 s when shared with other jobs); said in the notice so that nobody th
 hung."""
 
 
+def eta_text(elapsed: float, done: int, total: int) -> str:
+    """``H:MM:SS`` left at the average rate so far (``elapsed`` s for ``done`` of
+    ``total``), ``-:--:--`` before the first sample."""
+    if done <= 0 or elapsed <= 0:
+        return "-:--:--"
+    left = int(round(elapsed * (total - done) / done))
+    return f"{left // 3600}:{left % 3600 // 60:02d}:{left % 60:02d}"
+
+
+PROGRESS_LINE_SECONDS = 10.0
+"""When stderr is not a terminal, a run prints a progress line at least this often."""
+
+
 class RunProgress:
     """Progress callback of a run: ends the compile notice when the kernels are ready,
-    then shows a bar once the run has taken more than a second."""
+    then shows a bar once the run has taken more than a second (on a terminal), or
+    prints a line every :data:`PROGRESS_LINE_SECONDS` (stderr to a file or a pipe).
+    The time left is the average rate since the loop started, so it shows as soon as
+    the bar does."""
 
-    def __init__(self, label: str, enabled: bool, notice: CompileNotice | None = None) -> None:
+    def __init__(self, label: str, enabled: bool, notice: CompileNotice | None = None,
+                 tty: bool | None = None) -> None:
         self.label, self.enabled, self.notice = label, enabled, notice
+        self.tty = sys.stderr.isatty() if tty is None else tty
         self.start = time.perf_counter()
+        self.last_line = self.start
         self.bar: Any = None
         self.task: Any = None
 
@@ -367,15 +390,23 @@ class RunProgress:
         if self.notice is not None:
             self.notice.done()
             self.notice = None
-            self.start = time.perf_counter()
+            self.start = self.last_line = time.perf_counter()
         if not self.enabled:
             return
-        if self.bar is None and time.perf_counter() - self.start > 1.0:
-            self.bar = progress_bar(total, self.label)
+        now = time.perf_counter()
+        eta = eta_text(now - self.start, done, total)
+        if not self.tty:
+            if now - self.last_line >= PROGRESS_LINE_SECONDS and done < total:
+                self.last_line = now
+                err(f"{self.label}: {done:,}/{total:,} samples ({100 * done / total:.0f} %), "
+                    f"{eta} left")
+            return
+        if self.bar is None and now - self.start > 1.0:
+            self.bar = progress_bar(total, self.label, eta_field=True)
             self.bar.start()
-            self.task = self.bar.add_task(self.label, total=total)
+            self.task = self.bar.add_task(self.label, total=total, eta=eta)
         if self.bar is not None:
-            self.bar.update(self.task, completed=done)
+            self.bar.update(self.task, completed=done, eta=eta)
 
     def close(self) -> None:
         if self.notice is not None:
