@@ -362,7 +362,7 @@ def eta_text(elapsed: float, done: int, total: int) -> str:
     ``total``), ``-:--:--`` before the first sample."""
     if done <= 0 or elapsed <= 0:
         return "-:--:--"
-    left = int(round(elapsed * (total - done) / done))
+    left = round(elapsed * (total - done) / done)
     return f"{left // 3600}:{left % 3600 // 60:02d}:{left % 60:02d}"
 
 
