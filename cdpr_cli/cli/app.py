@@ -37,11 +37,28 @@ def _flag_type(self: typer.core.TyperOption, ctx: typer.Context) -> str | None:
 
 typer.core.TyperOption.display_type_rich = _flag_type  # type: ignore[method-assign,assignment]
 
+
+def _usage_name(self: typer.core.TyperArgument) -> str:
+    """An argument in the usage line: ``SCENARIO``, ``[NAME]``, ``FILE...``, the way
+    POSIX usage writes it (typer 0.29 puts required ones in braces: ``{scenario}``)."""
+    name = self.metavar or (self.name or "").upper()
+    if not self.required:
+        name = f"[{name}]"
+    if self.nargs != 1 and not name.endswith("..."):
+        name += "..."
+    return name
+
+
+if hasattr(typer.core.TyperArgument, "_usage_display_name"):
+    typer.core.TyperArgument._usage_display_name = _usage_name  # type: ignore[method-assign]
+
 app = typer.Typer(
     name="cdpr",
-    help="Simulate and control cable-driven parallel robots.",
+    help="Simulate and control cable-driven parallel robots.\n\n"
+         "Shell completion: `cdpr --install-completion` (bash, zsh, fish, PowerShell), or "
+         "`cdpr --show-completion` to see the script.",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     pretty_exceptions_enable=False,
 )
 

@@ -15,7 +15,14 @@ JSON_OPTION = typer.Option(False, "--json", help="Print one JSON object instead 
 
 
 def command(as_json: bool = JSON_OPTION, debug: bool = DEBUG_OPTION) -> None:
-    """Print the versions of Python, cdpr, numpy, scipy, numba, h5py/HDF5, ..."""
+    """Print the versions of Python, cdpr, numpy, scipy, numba, h5py/HDF5, ...
+
+    Examples:
+
+        cdpr env
+
+        cdpr env --json > results/env.json
+    """
     with reported_errors(debug):
         from cdpr_cli.versions import stack_versions
 

@@ -14,7 +14,10 @@ import typer
 
 from cdpr_cli.cli.common import DEBUG_OPTION, err, fail, reported_errors
 
-app = typer.Typer(name="import", help="Import a robot model from another tool's format.",
+app = typer.Typer(name="import", help="Import a robot model from another tool's format.\n\n"
+                  "Examples:\n\n"
+                  "    cdpr import caspr scenarios/robots/caspr/CoGiRo/CoGiRo_bodies.xml "
+                  "scenarios/robots/caspr/CoGiRo/CoGiRo_cables.xml -o results/cogiro.yaml",
                   no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
 
 BODIES: Any = typer.Argument(..., metavar="BODIES.xml", help="CASPR bodies file.")

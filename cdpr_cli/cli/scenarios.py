@@ -16,7 +16,16 @@ NAME_ARGUMENT: Any = typer.Argument(None, help="A bundled scenario to print (e.g
 
 
 def command(name: str | None = NAME_ARGUMENT, debug: bool = DEBUG_OPTION) -> None:
-    """List the bundled scenarios (name and path), or print the YAML of NAME."""
+    """List the bundled scenarios and robot presets (name and path), or print NAME's YAML.
+
+    A bundled name also works in place of a file: `cdpr run case1`, `cdpr run ipanema1`.
+
+    Examples:
+
+        cdpr scenarios
+
+        cdpr scenarios robots/cogiro > results/my-cogiro.yaml
+    """
     with reported_errors(debug):
         from cdpr_cli.bundled import bundled_scenarios, find_bundled
         from cdpr_cli.errors import UnknownNameError

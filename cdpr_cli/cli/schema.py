@@ -14,7 +14,14 @@ from cdpr_cli.cli.common import DEBUG_OPTION, reported_errors
 
 
 def command(debug: bool = DEBUG_OPTION) -> None:
-    """Print the JSON Schema of a scenario file (with units and descriptions)."""
+    """Print the JSON Schema of a scenario file (with units and descriptions).
+
+    Examples:
+
+        cdpr schema > results/scenario.schema.json
+
+        cdpr schema | python -m json.tool | head
+    """
     with reported_errors(debug):
         from cdpr_cli.scenario.schema import scenario_schema
 

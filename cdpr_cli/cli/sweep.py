@@ -41,7 +41,11 @@ class _DefaultRun(TyperGroup):
 
 app = typer.Typer(cls=_DefaultRun, no_args_is_help=True, add_completion=False,
                   help="Parameter studies: `cdpr sweep FILE` runs a sweep file (or a scenario "
-                       "with -p KEY=V1,V2), `cdpr sweep report DIR` draws one.")
+                       "with -p KEY=V1,V2), `cdpr sweep report DIR` draws one.\n\n"
+                       "Examples:\n\n"
+                       "    cdpr sweep scenarios/sweeps/case2-robustness.yaml --dry-run\n\n"
+                       "    cdpr sweep case2 -p allocator.method=bvls,nullspace -p seed=0,1\n\n"
+                       "    cdpr sweep report results/sweep-case2-robustness")
 
 TARGET_ARGUMENT = typer.Argument(
     ..., help="A sweep file (schema_version, base, grid, random, seeds, store), or a "
@@ -263,7 +267,12 @@ def report_command(
     folder: Path = FOLDER_ARGUMENT,
     debug: bool = DEBUG_OPTION,
 ) -> None:
-    """Draw a sweep folder: box plots per grid group, metric vs random parameters, failures."""
+    """Draw a sweep folder: box plots per grid group, metric vs random parameters, failures.
+
+    Examples:
+
+        cdpr sweep report results/sweep-case2-robustness
+    """
     with reported_errors(debug):
         from cdpr_cli.study.report import group_table, write_report
         from cdpr_cli.study.summary import read_summary
