@@ -177,3 +177,25 @@ def test_validate_refuses_a_run_beyond_the_resource_limits(tmp_path: Path) -> No
         lines = val.stderr.splitlines()
         assert lines and all(ln.startswith(f"{CASE1}:") for ln in lines), lines
         assert any("15.9 TB" in ln and "--allow-large" in ln for ln in lines), lines
+
+
+@pytest.mark.parametrize("key, shown", [("~", "null"), ("3", "3"), ("on", "true")])
+def test_a_key_that_is_not_a_string_is_reported_at_its_line(tmp_path: Path, key: str,
+                                                            shown: str) -> None:
+    text = BASE.rstrip("\n") + f"\n{key}: 1\n"
+    path = write(tmp_path, "k.yaml", text)
+    out = cdpr("validate", "--no-preflight", path)
+    assert out.returncode == 2
+    line = len(text.splitlines())
+    assert f"{path}:{line}:1: a key must be a string, got {shown}" in out.stderr, out.stderr
+
+
+def test_gravity_pointing_up_warns(tmp_path: Path) -> None:
+    path = write(tmp_path, "g.yaml", BASE.replace("gravity: [0.0, 0.0, -9.8]",
+                                                  "gravity: [0, 0, +9.8]"))
+    assert "+9.8" in Path(path).read_text()
+    out = cdpr("validate", "--strict", path)
+    assert out.returncode == 1, out.stderr
+    assert "gravity 9.8 m/s^2 points up (+z)" in out.stderr
+    ok = cdpr("validate", "--strict", str(CASE1))
+    assert ok.returncode == 0 and "points up" not in ok.stderr

@@ -199,6 +199,12 @@ class _Builder:
             except TypeError:
                 self._issue(knode, path, "mapping keys must be plain names")
                 continue
+            if not isinstance(key, str):  # `~:`, `3:`, `on:` (YAML 1.1 reads it as true)
+                shown = {None: "null", True: "true", False: "false"}.get(key, repr(key)) \
+                    if isinstance(key, bool | None) else repr(key)
+                self._issue(knode, path, f"a key must be a string, got {shown} "
+                                         f"({knode.value!r} in the file; quote it)")
+                continue
             self.positions.keys[(*path, key)] = _pos(knode)
             self.positions.values.pop((*path, key), None)  # the last duplicate wins
             out[key] = self.build(vnode, (*path, key))

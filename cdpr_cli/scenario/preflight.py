@@ -4,6 +4,7 @@ Each finding is a warning, an :class:`~cdpr_cli.errors.Issue` at the place in th
 concerns, not an error: a user may study an infeasible path on purpose.
 
 - an angle above 2 pi in ``initial.pose`` or a segment's target (probably degrees);
+- gravity pointing up (+z: probably a sign slip);
 - the reference path leaving the frame box;
 - the initial pose or the reference path not wrench-feasible: the wrench the cables must
   produce for zero tracking error (eq. 2, with the deterministic disturbances) lies
@@ -59,6 +60,15 @@ def check_angles(loaded: LoadedScenario) -> list[Issue]:
                                               f"angle {v:g} rad is larger than 2 pi: degrees? "
                                               "(angles are in radians)"))
     return found
+
+
+def check_gravity(loaded: LoadedScenario) -> list[Issue]:
+    """Gravity pointing up (+z): the world frame has z up, so probably a sign slip."""
+    g = [float(v) for v in loaded.model.gravity]
+    if g[2] > 0 and g[2] >= math.hypot(g[0], g[1]):
+        return [loaded.issue(("gravity",), f"gravity {g[2]:g} m/s^2 points up (+z); z is up "
+                             f"in the world frame, so Earth's gravity is [0, 0, {-g[2]:g}]")]
+    return []
 
 
 def _segment_at(scenario: Any, t: float) -> int:
@@ -157,5 +167,5 @@ def check_path(loaded: LoadedScenario) -> list[Issue]:
 
 def preflight(loaded: LoadedScenario) -> list[Issue]:
     """All checks of this module, in file order."""
-    found = check_angles(loaded) + check_path(loaded)
+    found = check_angles(loaded) + check_gravity(loaded) + check_path(loaded)
     return sorted(found, key=lambda i: (i.line, i.col, i.path))
