@@ -44,3 +44,18 @@ def test_bash_completion_of_commands_and_options(tmp_path: Path) -> None:
         return r.stdout.split()
     assert complete("cdpr kin") == ["kinematics"]
     assert set(complete("cdpr run --al")) == {"--allocator", "--allow-large"}
+
+
+def test_readme_and_help_examples_write_into_ignored_folders() -> None:
+    """Every `-o PATH` of the README's and the --help examples lands where git ignores it."""
+    import re
+
+    root = Path(__file__).resolve().parents[1]
+    texts = [(root / "README.md").read_text(encoding="utf-8")]
+    texts += [_help(*c) for c in COMMANDS]
+    outputs = {m for text in texts for m in re.findall(r"cdpr [^\n]*? -o (\S+)", text)}
+    outputs.discard("OUT")
+    assert len(outputs) >= 8, outputs
+    for out in sorted(outputs):
+        r = subprocess.run(["git", "check-ignore", "-q", "--no-index", out], cwd=root)
+        assert r.returncode == 0, f"{out} is not ignored by git"

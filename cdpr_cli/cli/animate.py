@@ -50,11 +50,11 @@ def command(
 
     Examples:
 
-        cdpr animate results/case1-nominal.h5 -o case1.mp4
+        cdpr animate results/case1-nominal.h5 -o results/case1.mp4
 
-        cdpr animate reports/case1/*.h5 -o side-by-side.gif --fps 10 --from 4 --to 16
+        cdpr animate reports/case1/*.h5 -o reports/case1/side-by-side.gif --fps 10 --from 4 --to 16
 
-        cdpr animate results/case2-disturbed.h5 -o case2.mp4 --speed 2 --view 30,25
+        cdpr animate results/case2-disturbed.h5 -o results/case2.mp4 --speed 2 --view 30,25
     """
     with reported_errors(debug):
         import time

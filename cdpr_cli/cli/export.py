@@ -37,9 +37,9 @@ def command(
 
     Examples:
 
-        cdpr export results/case1-nominal.h5 -o case1.csv
+        cdpr export results/case1-nominal.h5 -o results/case1.csv
 
-        cdpr export results/case1-nominal.h5 --format json -o case1.json
+        cdpr export results/case1-nominal.h5 --format json -o results/case1.json
     """
     with reported_errors(debug):
         from cdpr_cli.errors import UnknownNameError
