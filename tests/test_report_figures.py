@@ -56,7 +56,8 @@ def test_tracking_figures(runs: list[RunResults], build: object, units: list[str
     fig = build(runs)  # type: ignore[operator]
     assert [a.get_ylabel() for a in fig.axes] == units
     assert fig.axes[-1].get_xlabel() == "t [s]"
-    assert _legend(fig) == ["reference", "bvls", "nullspace"]
+    assert _legend(fig) == ["reference", "bvls", "nullspace",
+                            "shaded: the stretch the inset magnifies"]
     for ax, j in zip(fig.axes, names, strict=True):
         assert _labels(ax) == ["bvls", "nullspace", "reference"]
         ref_line = ax.lines[2]
@@ -195,3 +196,39 @@ def test_no_pyplot_and_user_style_is_ignored(tmp_path: Path) -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          cwd=ROOT, env={"MPLBACKEND": "", "PATH": ""}, timeout=120)
     assert out.stdout.strip() == "ok", out.stderr
+
+
+def test_identical_runs_say_so_in_the_legend(tmp_path: Path) -> None:
+    """Two runs equal bit for bit (as BVLS and QP on case 3): the one drawn on top is
+    labelled "qp = bvls", since it hides the other; different runs are not."""
+    import shutil
+
+    import h5py
+
+    from cdpr_cli.io.reader import read_results
+    from cdpr_cli.report import figures
+
+    a = write_synthetic_results(tmp_path / "a.h5", n=201)
+    b = tmp_path / "b.h5"
+    shutil.copy(a, b)
+    with h5py.File(b, "r+") as f:
+        f.attrs["allocator"] = "qp"
+    c = write_synthetic_results(tmp_path / "c.h5", allocator="nullspace", n=201)
+    runs = [read_results(p) for p in (a, b, c)]
+    for make in (figures.tracking_error, figures.cable_tensions, figures.path_3d):
+        fig = make(runs)
+        texts = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
+        texts += [t.get_text() for ax in fig.axes if ax.get_legend()
+                  for t in ax.get_legend().get_texts()]
+        assert any(t.startswith("qp = bvls") for t in texts), (make.__name__, texts)
+        assert not any("nullspace =" in t for t in texts), texts
+
+
+def test_the_shaded_inset_stretch_is_in_the_legend(tmp_path: Path) -> None:
+    from cdpr_cli.report import figures
+
+    a = write_synthetic_results(tmp_path / "a.h5", n=401)
+    fig = figures.translational_tracking([read_results(a)])
+    texts = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
+    spans = [p for ax in fig.axes for p in ax.patches if p.get_label().startswith("shaded")]
+    assert spans and "shaded: the stretch the inset magnifies" in texts, texts

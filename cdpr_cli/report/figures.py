@@ -126,10 +126,35 @@ def _prepare(runs: Sequence[RunResults], labels: Sequence[str] | None) -> _Runs:
     prefix = f"{scenarios[0]}/"
     if len(scenarios) == 1 and all(n.startswith(prefix) for n in names):
         names = [n[len(prefix):] for n in names]
+    plain = list(names)
+    for j, i in _identical_to_earlier(runs).items():  # its curves hide the earlier run's
+        names[j] = f"{plain[j]} = {plain[i]}"
     for i, r in enumerate(runs):
         if not r.complete:
             names[i] += f" ({r.status} at {r.time[-1]:.2f} s)"
     return _Runs(runs, names, ", ".join(scenarios))
+
+
+def _identical_to_earlier(runs: Sequence[RunResults]) -> dict[int, int]:
+    """``{j: i}`` for each run j whose time, pose and applied tensions equal those of an
+    earlier run i bit for bit (BVLS and QP on a feasible path): drawn over it, it hides
+    it, so its legend says so."""
+    out: dict[int, int] = {}
+    keys = ("state/pose", "tension/applied")
+    for j in range(1, len(runs)):
+        for i in range(j):
+            if i in out:
+                continue
+            a, b = runs[i], runs[j]
+            try:
+                same = (a.n_samples == b.n_samples and np.array_equal(a.time, b.time)
+                        and all(np.array_equal(a[k], b[k]) for k in keys))
+            except (KeyError, ValueError):  # series not loaded, or shapes differ
+                same = False
+            if same:
+                out[j] = i
+                break
+    return out
 
 
 def _new_figure(height: float, width: float = 7.5) -> Figure:
@@ -289,7 +314,8 @@ def _add_inset(ax: Axes, data: _Runs, j: int, reference: NDArray[Any],
         right = 0.5 * (t0 + t1) < 0.5 * (xl0 + xl1)
         bounds = (1 - 0.015 - _INSET_W if right else 0.09, 1 - 0.04 - _INSET_H,
                   _INSET_W, _INSET_H)
-    ax.axvspan(t0, t1, color="0.55", alpha=0.18, linewidth=0, zorder=0)
+    ax.axvspan(t0, t1, color="0.55", alpha=0.18, linewidth=0, zorder=0,
+               label=INSET_BAND_LABEL)
     ins = ax.inset_axes(bounds)
     ins.axhline(0.0, zorder=3, **REFERENCE_STYLE)
     for r, _, colour in data.items:
@@ -330,8 +356,17 @@ def _tracking(data: _Runs, dofs: Sequence[int], title: str, inset: bool) -> Figu
     axes[-1].set_xlabel("t [s]")
     fig.suptitle(f"{title} — {data.title}")
     order = [len(labels) - 1, *range(len(labels) - 1)]  # reference first
-    _figure_legend(fig, [handles[i] for i in order], [labels[i] for i in order])
+    handles, labels = [handles[i] for i in order], [labels[i] for i in order]
+    if inset and any(p.get_label() == INSET_BAND_LABEL for ax in axes for p in ax.patches):
+        from matplotlib.patches import Patch
+
+        handles.append(Patch(color="0.55", alpha=0.18, linewidth=0))
+        labels.append(INSET_BAND_LABEL)
+    _figure_legend(fig, handles, labels)
     return fig
+
+
+INSET_BAND_LABEL = "shaded: the stretch the inset magnifies"
 
 
 def translational_tracking(runs: Sequence[RunResults],
