@@ -51,8 +51,10 @@ random:
     table = group_table(man, rows)
     assert "| mass=10 | 3 | 0 |" in table and "| mass=1000 | 3 | 3 | - |" in table
     figs = figures(man, rows)
-    assert [n for n, _, _ in figs] == ["rmse_box", "me_box", "paired", "rmse_vs_0",
-                                     "failures"]
+    assert [n for n, _, _ in figs] == ["rmse_box", "me_box", "paired",
+                                     "rmse_vs_disturbances-0-amplitude-0", "failures"]
+    # the swept key's axis carries its unit (a disturbance force, N)
+    assert figs[3][2].axes[0].get_xlabel() == "disturbances.0.amplitude.0 [N]"
     # the failure bars: 0 for mass=10, 1 (all diverged) for mass=1000
     ax = failure_figure(man, rows).axes[0]
     heights = [p.get_height() for p in ax.patches]
@@ -65,4 +67,5 @@ random:
     assert text.count("data:image/png;base64,") == 5
     assert "3 of 6" not in text and "6 of 6 cases" in text
     assert sorted(p.name for p in page.parent.glob("*.png")) == [
-        "failures.png", "me_box.png", "paired.png", "rmse_box.png", "rmse_vs_0.png"]
+        "failures.png", "me_box.png", "paired.png", "rmse_box.png",
+        "rmse_vs_disturbances-0-amplitude-0.png"]

@@ -119,6 +119,39 @@ def box_figure(man: dict[str, Any], rows: Sequence[dict[str, str]], metric: str)
     return fig
 
 
+_KEY_UNITS = {
+    "mass": "kg", "dt": "s", "duration": "s", "start": "s", "end": "s", "period": "s",
+    "frequency": "Hz", "phase": "rad", "EA": "N", "damping": "N s", "drum_radius": "m",
+    "inertia": "kg m^2", "min": "N", "max": "N", "torque_max": "N m", "speed_max": "m/s",
+    "tension_kd": "s", "C": "1/s", "alpha": "m/s^2", "boundary_layer": "m/s",
+    "natural_frequency": "rad/s", "noise_std": "m", "resolution": "m", "offset_std": "m",
+    "anchor_std": "m", "delay": "periods", "velocity_cutoff": "Hz", "radius": "m",
+}
+"""Units of the scenario fields a sweep may vary, by the last name of the key."""
+
+_SIX_UNITS = {"amplitude": ("N", "N m"), "wrench": ("N", "N m"), "std": ("N", "N m"),
+              "pose_std": ("m", "rad"), "velocity_std": ("m/s", "rad/s"),
+              "pose": ("m", "rad"), "to": ("m", "rad")}
+"""Six-value fields: the unit of components 0-2 and of 3-5."""
+
+
+def key_unit(key: str) -> str:
+    """The unit of a swept scenario key (``robot.platform.mass`` -> ``kg``,
+    ``disturbances.0.amplitude.4`` -> ``N m``), or ``""`` when it has none or is unknown."""
+    parts = key.split(".")
+    if len(parts) >= 2 and parts[-1].isdigit() and parts[-2] in _SIX_UNITS:
+        low, high = _SIX_UNITS[parts[-2]]
+        return low if int(parts[-1]) < 3 else high
+    return _KEY_UNITS.get(parts[-1], "")
+
+
+def figure_name(key: str) -> str:
+    """A file-name-safe stem for a swept key: ``robot.platform.mass`` -> ``robot-platform-mass``."""
+    import re
+
+    return re.sub(r"[^A-Za-z0-9_-]+", "-", key).strip("-") or "key"
+
+
 def scatter_figure(man: dict[str, Any], rows: Sequence[dict[str, str]], key: str,
                    metric: str = "rmse") -> Figure:
     """``metric`` per DOF against the random parameter ``key``, coloured by grid group."""
@@ -134,7 +167,8 @@ def scatter_figure(man: dict[str, Any], rows: Sequence[dict[str, str]], key: str
                        edgecolors=f"C{g % 10}", label=label.replace("\n", ", "),
                        linewidths=0.8)
         ax.set_title(f"{metric.upper()} {_DOF_LABELS[j]} ({_UNITS[j]})", fontsize=10)
-        ax.set_xlabel(key, fontsize=8)
+        unit = key_unit(key)
+        ax.set_xlabel(f"{key} [{unit}]" if unit else key, fontsize=8)
         _spread_scale(ax, [_float(r[f"{metric}_{DOFS[j]}"]) for r in rows
                            if r["status"] == COMPLETE])
         ax.grid(True, alpha=0.3)
@@ -242,9 +276,10 @@ def figures(man: dict[str, Any], rows: Sequence[dict[str, str]]
                               "case by case on the same draw and seed (common random "
                               "numbers: the spread of the draws cancels).",
                     paired_figure(man, rows)))
-    for k, key in enumerate(man.get("random", [])):
-        out.append((f"rmse_vs_{k}", f"RMSE per DOF against the random parameter {key}, one "
-                                    "colour per grid group.", scatter_figure(man, rows, key)))
+    for key in man.get("random", []):
+        out.append((f"rmse_vs_{figure_name(key)}",
+                    f"RMSE per DOF against the random parameter {key}, one colour per grid "
+                    "group.", scatter_figure(man, rows, key)))
     out.append(("failures", "Cases per grid group that diverged or raised (count over "
                             "cases in the summary).", failure_figure(man, rows)))
     return out
