@@ -270,8 +270,12 @@ def test_two_animations_to_one_output_use_their_own_temporary_files(tmp_path: Pa
         assert p.returncode == 0, err
     from PIL import Image
 
-    with Image.open(out) as im:
-        assert im.n_frames == 21  # one whole animation, not a mix
+    with Image.open(out) as im:  # one whole animation (pillow merges repeated frames)
+        total = 0
+        for k in range(im.n_frames):
+            im.seek(k)
+            total += im.info["duration"]
+        assert total == 21 * 100
     assert not list(tmp_path.glob(".*.tmp-*"))
 
 
@@ -306,3 +310,19 @@ def test_a_frame_count_beyond_the_limit_is_refused_before_rendering(tmp_path: Pa
                     "0.001", cwd=tmp_path)
     assert r.returncode == 2 and "4,001 frames" in r.stderr, r.stderr
     assert "animating" not in r.stderr and not (tmp_path / "x.gif").exists()
+
+
+def test_the_drawn_box_holds_the_anchors_and_is_of_the_robots_size() -> None:
+    """A frame from joint limits that cuts through the anchors (CoGiRo's) or dwarfs them is
+    not what is drawn: the box always holds every anchor and the path."""
+    base = np.array([[-7.46, -5.53, 5.39], [7.52, 5.48, 5.42], [-7.0, 5.0, 5.4],
+                     [7.0, -5.0, 5.4]])
+    path = np.array([[0.0, 0.0, 1.5], [0.5, 0.2, 2.0]])
+    cut = {"robot": {"frame": {"min": [-7, -5, 0], "max": [7, 5, 5]}}}
+    lo, hi = an.frame_box(cut, base, path)
+    assert np.all(lo <= base.min(axis=0)) and np.all(hi >= base.max(axis=0))
+    assert np.all(lo <= path.min(axis=0)) and np.all(hi >= path.max(axis=0))
+    assert lo[2] == 0.0  # the frame's floor, of the robot's size, is kept
+    huge = {"robot": {"frame": {"min": [-100, -100, 0], "max": [100, 100, 50]}}}
+    lo, hi = an.frame_box(huge, base, path)
+    assert np.all(hi - lo < 20.0)

@@ -61,6 +61,7 @@ def command(
 
         from cdpr_cli.report.animation import (
             FORMATS,
+            GIF_WARN_FRAMES,
             AnimationError,
             check_frames,
             check_options,
@@ -93,6 +94,9 @@ def command(
             err(f"animating {len(runs)} run(s): {n} frames at {timing.fps:g} fps, "
                 f"{timing.speed:g}x real time, t = {timing.times[0]:g} to "
                 f"{timing.times[-1]:g} s (read in {time.perf_counter() - began:.2f} s)")
+        if output.suffix.lower() == ".gif" and n * len(runs) > GIF_WARN_FRAMES:
+            err(f"note: a GIF keeps every pixel of its {n} frames x {len(runs)} run(s): expect "
+                "several MB; an .mp4 of the same is about 10 times smaller")
         bar = progress_bar(n, "rendering", enabled=not quiet and sys.stderr.isatty())
         if bar is None:
             write_animation(runs, timing, output, view=az_el, dpi=dpi)

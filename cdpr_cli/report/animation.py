@@ -68,6 +68,13 @@ def check_options(fps: float, dpi: float) -> None:
         raise AnimationError(f"--dpi must be between {MIN_DPI:g} and {MAX_DPI:g}, got {dpi:g}")
 
 
+GIF_COLOURS = 64
+"""Palette size of GIF frames."""
+
+GIF_WARN_FRAMES = 200
+"""Frames x runs beyond which ``cdpr animate`` notes that an MP4 would be much smaller."""
+
+
 def check_frames(n: int, suffix: str, fps: float) -> None:
     """Refuse more than :data:`MAX_FRAMES` frames for the format, before rendering."""
     limit = MAX_FRAMES[suffix]
@@ -181,13 +188,27 @@ def platform_edges(platform_points: FloatArray) -> list[tuple[int, int]]:
     return [(k, k + 1) for k in range(len(pts) - 1)]
 
 
-def frame_box(resolved: dict[str, Any], base_points: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """The drawn frame box ``(min, max)`` (m): ``robot.frame`` if given, else the base points'
-    bounding box (the structure, not the enlarged box the run uses as its stop criterion)."""
+def frame_box(resolved: dict[str, Any], base_points: FloatArray,
+              path: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+    """The drawn box ``(min, max)`` (m): the anchors' bounding box, grown to hold the
+    reference ``path`` (N, 3); ``robot.frame`` joins it only when it is of the robot's
+    size (at most 1.5 times the anchors' box on every axis), so a frame taken from joint
+    limits (CASPR's, metres beyond the anchors or cutting through them) neither dwarfs
+    the robot nor leaves anchors outside. An axis of zero extent gets 1 m."""
+    lo, hi = base_points.min(axis=0).astype(float), base_points.max(axis=0).astype(float)
+    if path is not None and len(path) and np.all(np.isfinite(path)):
+        lo, hi = np.minimum(lo, path.min(axis=0)), np.maximum(hi, path.max(axis=0))
     frame = (resolved.get("robot") or {}).get("frame") if isinstance(resolved, dict) else None
     if isinstance(frame, dict) and "min" in frame and "max" in frame:
-        return np.asarray(frame["min"], float), np.asarray(frame["max"], float)
-    return base_points.min(axis=0), base_points.max(axis=0)
+        f_lo, f_hi = np.asarray(frame["min"], float), np.asarray(frame["max"], float)
+        if (f_lo.shape == (3,) and f_hi.shape == (3,) and np.all(np.isfinite(f_lo))
+                and np.all(np.isfinite(f_hi))
+                and np.all(f_hi - f_lo <= 1.5 * np.maximum(hi - lo, 1e-9) + 1e-9)):
+            lo, hi = np.minimum(lo, f_lo), np.maximum(hi, f_hi)
+    flat = hi - lo < 1e-6
+    lo[flat] -= 0.5
+    hi[flat] += 0.5
+    return lo, hi
 
 
 def box_edges(lo: FloatArray, hi: FloatArray) -> FloatArray:
@@ -408,7 +429,7 @@ def load_frames(path: str | Path, times: FloatArray, label: str | None = None) -
     path_rows = window[::stride]
     path_xyz = read_rows(run.path, ("reference/pose",), path_rows)["reference/pose"][:, :3]
     base = run.robot["robot/base_points"]
-    lo, hi = frame_box(dict(run.scenario_resolved), base)
+    lo, hi = frame_box(dict(run.scenario_resolved), base, path_xyz)
     m = base.shape[0]
     return RunFrames(
         label=label or run.label, status=run.status, times=np.asarray(times, float),
@@ -493,8 +514,8 @@ class Scene:
         hi_t = max(float(np.max(r.tension_max)) for r in self.runs)
         self.norm = Normalize(vmin=lo_t, vmax=hi_t)
         self.cmap = colormaps["viridis"]
-        right = 0.88 if n > 1 else 0.80  # room for the colour bar and its label
-        self.fig.subplots_adjust(left=0.0, right=right, bottom=0.07 if n > 1 else 0.1,
+        right = 0.86 if n > 1 else 0.78  # room for the z label, the colour bar and its label
+        self.fig.subplots_adjust(left=0.04, right=right, bottom=0.07 if n > 1 else 0.1,
                                  top=0.94, wspace=0.02)
         self.artists: list[dict[str, Any]] = []
         for k, r in enumerate(self.runs):
@@ -505,10 +526,14 @@ class Scene:
             ax.set_xlim(lo[0], hi[0])
             ax.set_ylim(lo[1], hi[1])
             ax.set_zlim(lo[2], hi[2])
-            ax.set_box_aspect(tuple(float(e) for e in extent), zoom=0.95)
+            # zoom < 1 leaves the corners of the axes to the info box and the labels
+            ax.set_box_aspect(tuple(float(e) for e in extent), zoom=0.85)
             ax.set_xlabel("x (m)", labelpad=-4)
             ax.set_ylabel("y (m)", labelpad=-4)
-            ax.set_zlabel("z (m)", labelpad=-4)
+            # upright whatever the azimuth (matplotlib turns it, mirrored at some views),
+            # clear of the top tick label
+            ax.zaxis.set_rotate_label(False)
+            ax.set_zlabel("z (m)", labelpad=10, rotation=90)
             ax.tick_params(labelsize=7, pad=0)
             ax.set_title(f"{r.label}" + ("" if r.status == "complete" else f" ({r.status})"),
                          fontsize=10)
@@ -543,7 +568,7 @@ class Scene:
                                  "points": r.points,
                                  "err_p": np.maximum.accumulate(r.position_error),
                                  "err_r": np.maximum.accumulate(r.rotation_error)})
-        cax = self.fig.add_axes((right + 0.03, 0.12, 0.015, 0.72))
+        cax = self.fig.add_axes((right + 0.07, 0.12, 0.015, 0.72))
         bar = self.fig.colorbar(ScalarMappable(norm=self.norm, cmap=self.cmap), cax=cax)
         bar.set_label("cable tension (N)")
         self.n_frames = len(self.runs[0].times)
@@ -661,7 +686,10 @@ def write_animation(runs: Sequence[RunFrames], timing: Timing, out: Path,
             images = []
             for k, rgba in enumerate(iter_frames(scene), start=1):
                 rgb = Image.fromarray(rgba[:, :, :3].copy())
-                images.append(rgb.quantize(colors=255, method=Image.Quantize.MEDIANCUT))
+                # 64 colours: the frames are flat colours and a few tension shades; 255
+                # made a 12 s side-by-side GIF 10 times the size of the MP4
+                images.append(rgb.quantize(colors=GIF_COLOURS, method=Image.Quantize.MEDIANCUT,
+                                           dither=Image.Dither.NONE))
                 if progress:
                     progress(k, total)
             images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
