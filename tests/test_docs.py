@@ -68,3 +68,43 @@ def test_check_mode_detects_a_stale_file(tmp_path: Path) -> None:
 def test_attribute_docs_parses_numpy_sections(text: str, expected: dict[str, str]) -> None:
     cls = type("C", (), {"__doc__": text})
     assert docs.attribute_docs(cls) == expected
+
+
+def test_results_file_reference_is_up_to_date() -> None:
+    current = (ROOT / "docs" / "results-file.md").read_text(encoding="utf-8")
+    assert current == docs.render_results_file(), (
+        "docs/results-file.md is stale: regenerate it with `python -m cdpr_cli.docs`")
+
+
+def test_every_dataset_and_attribute_a_run_writes_is_documented(tmp_path: Path) -> None:
+    """Runs as users make them (elastic cables with encoders, and one that diverges):
+    every dataset and root attribute in their files has a row in docs/results-file.md."""
+    import subprocess
+    import sys
+
+    import h5py
+
+    page = (ROOT / "docs" / "results-file.md").read_text(encoding="utf-8")
+    huge = "[1e308, 1e308, 1e308, 1e308, 1e308, 1e308]"
+    runs = {
+        "elastic.h5": ["--set", "robot.cable_model={type: elastic}", "--set",
+                       "robot.winches={}", "--set", "simulation.substeps=8", "--set",
+                       "sensing={type: encoders}"],
+        "diverged.h5": ["--set", f"controller={{type: ctc, Kp: {huge}, Kd: {huge}}}"],
+    }
+    seen_datasets: set[str] = set()
+    seen_attrs: set[str] = set()
+    for out, extra in runs.items():
+        r = subprocess.run([sys.executable, "-m", "cdpr_cli", "run", "case1", *extra, "--set",
+                            "simulation.duration=0.05", "-o", out, "-q"], cwd=tmp_path,
+                           capture_output=True, text=True, timeout=900)
+        assert r.returncode in (0, 1), r.stderr
+        for path in tmp_path.glob(f"{out[:-3]}*.h5"):
+            with h5py.File(path) as f:
+                seen_attrs |= set(f.attrs)
+                f.visititems(lambda name, obj: seen_datasets.add(name)
+                             if isinstance(obj, h5py.Dataset) else None)
+    assert "reason" in seen_attrs and "winch/torque" in seen_datasets
+    assert "sensing/lengths" in seen_datasets
+    missing = sorted(n for n in seen_datasets | seen_attrs if f"`{n}`" not in page)
+    assert missing == [], f"written but not in docs/results-file.md: {missing}"

@@ -68,6 +68,80 @@ SENSING_SERIES: dict[str, tuple[str, str]] = {
 }
 """Written only for runs with ``sensing: {type: encoders}``."""
 
+SERIES_DOCS: dict[str, str] = {
+    "time": "time of each sample, from 0 in steps of dt",
+    "pose": "platform pose X = [x, y, z, phi_x, phi_y, phi_z] (Euler angles, R = Rz Ry Rx)",
+    "velocity": "platform velocity X_dot (position and Euler-angle rates)",
+    "measured_pose": "the pose the controller used (noise, delay, or encoders + forward "
+                     "kinematics; equal to state/pose without sensing effects)",
+    "measured_velocity": "the velocity the controller used",
+    "reference_pose": "reference pose X_d",
+    "reference_velocity": "reference velocity",
+    "reference_acceleration": "reference acceleration",
+    "sliding_surface": "SMC sliding variable s (zero for other controllers)",
+    "wrench": "the wrench U the controller asked of the cables",
+    "disturbance": "external disturbance wrench acting on the platform",
+    "tension_requested": "tensions the allocator returned (one column per cable)",
+    "tension_applied": "tensions acting on the platform (ideal cables: the request clipped "
+                       "to [0, max]; elastic cables: the cables' own tension)",
+    "residual": "||W tau_applied - U|| of the step",
+    "status": "allocator status flags of the step",
+    "solve_time": "wall time of the allocation of the step",
+    "angular_velocity": "platform angular velocity in the world frame",
+    "cable_length": "geometric cable lengths (with pulley wrap)",
+    "cable_velocity": "cable length rates",
+    "rest_length": "unstretched cable lengths L0 (elastic cables only)",
+    "winch_angle": "drum angles (elastic cables only)",
+    "winch_speed": "drum speeds (elastic cables only)",
+    "winch_torque": "motor torques at the drum (elastic cables only)",
+    "sensed_lengths": "encoder lengths the controller read (encoder sensing only)",
+    "fk_status": "forward-kinematics status of each period (encoder sensing only)",
+}
+"""One line per per-sample dataset (keys of :data:`SERIES` and :data:`SENSING_SERIES`)."""
+
+FEASIBLE_DOC = "whether the step's allocation met U within the bounds"
+
+ROBOT_UNITS: dict[str, str] = {"base_points": "m", "platform_points": "m", "mass": "kg",
+                               "inertia": "kg m^2", "tension_min": "N", "tension_max": "N",
+                               "gravity": "m/s^2"}
+ROBOT_DOCS: dict[str, str] = {
+    "base_points": "exit points C_i of the cables on the frame, world frame (m, 3)",
+    "platform_points": "attachment points D_i on the platform, platform frame (m, 3)",
+    "mass": "platform mass",
+    "inertia": "platform inertia about its centre of mass, platform frame (3, 3)",
+    "tension_min": "lower tension bound per cable (or one for all)",
+    "tension_max": "upper tension bound per cable (or one for all)",
+    "gravity": "gravity vector, world frame",
+}
+"""The ``robot/*`` datasets: the robot the run simulated, as arrays."""
+
+TEXT_DATASETS_DOCS: dict[str, tuple[str, str]] = {
+    "scenario": ("YAML", "the scenario file as given (before --set overrides)"),
+    "scenario_resolved": ("JSON", "the validated scenario, overrides applied, every default "
+                                  "filled in"),
+}
+
+ROOT_ATTRS: dict[str, str] = {
+    "format": f'always "{FORMAT}"',
+    "format_version": f"layout version ({FORMAT_VERSION}); readers refuse newer ones",
+    "cdpr_version": "version of cdpr that wrote the file",
+    "created": "UTC time the run started (ISO 8601)",
+    "versions": "JSON of the numeric stack's versions (as `cdpr env --json`)",
+    "status": '"complete", "diverged" or "interrupted" ("running" while being written)',
+    "n_planned": "samples the run would have if it completed",
+    "n_samples": "samples stored",
+    "seed": "seed of the run's random generators",
+    "name": "scenario name",
+    "allocator": "tension allocator used",
+    "dt": "control period, s",
+    "model": "plant dynamics (simulation.model)",
+    "cable_model": '"ideal" or "elastic" (robot.cable_model.type)',
+    "controller": "controller type (controller.type)",
+    "sensing": '"state" or "encoders" (sensing.type)',
+    "reason": "for a run that did not complete: what ended it and when",
+}
+"""Every root attribute a run may write (``reason`` only when it did not complete)."""
+
 METRIC_UNITS: dict[str, str] = {
     "rmse": POSE_UNITS,
     "me": POSE_UNITS,
@@ -163,11 +237,8 @@ class ResultsWriter:
         f.create_dataset("scenario", data=scenario_text, dtype=str_dt).attrs["units"] = "YAML"
         f.create_dataset("scenario_resolved", data=scenario_resolved,
                          dtype=str_dt).attrs["units"] = "JSON"
-        robot_units = {"base_points": "m", "platform_points": "m", "mass": "kg",
-                       "inertia": "kg m^2", "tension_min": "N", "tension_max": "N",
-                       "gravity": "m/s^2"}
         for key, value in robot.items():
-            f.create_dataset(f"robot/{key}", data=value).attrs["units"] = robot_units[key]
+            f.create_dataset(f"robot/{key}", data=value).attrs["units"] = ROBOT_UNITS[key]
         rows = max(1, min(n_planned, 8192))
         widths = {"tension_requested": n_cables, "tension_applied": n_cables,
                   "angular_velocity": 3, "sensed_lengths": n_cables,
