@@ -1049,7 +1049,7 @@ class Sensing(_Model):
     type : {"state", "encoders"}
     resolution : float
         Encoder resolution, m of cable per count, >= 0 (0: not quantised). Default
-        1e-6 m (the issue's example; GRAB's winches store 5.9e-8 m per count).
+        1e-6 m (a fine encoder; GRAB's winches store 5.9e-8 m per count).
     noise_std : float
         Gaussian length noise, m, >= 0, redrawn every period (seeded).
     offset : {"absolute", "relative"}
