@@ -1,0 +1,136 @@
+"""Regenerate the measured blocks of the docs, each between markers in its page.
+
+A block is ``<!-- docs_tables:NAME:begin -->`` ... ``<!-- docs_tables:NAME:end -->``;
+this script recomputes it from the shipped scenarios and writes it back, so every
+number in it can be checked by rerunning one command::
+
+    python scripts/docs_tables.py             # recompute every block, rewrite the pages
+    python scripts/docs_tables.py --check     # exit 1 when a page differs
+    python scripts/docs_tables.py NAME ...    # only these blocks
+
+The blocks (see :data:`BLOCKS`):
+
+- ``case3-push-threshold`` (docs/plant-models.md): BVLS on case 3 with the x push raised
+  step by step, and the steps that miss the wrench (the edge of wrench feasibility);
+- ``case3-nullspace-requests`` (docs/plant-models.md): the range of the tensions the
+  null-space method requests on case 3 (N);
+- ``sweep-unknown-allocator`` (docs/sweeps.md): the error of a sweep that names an
+  unknown allocator (every registered one is listed).
+
+The simulation blocks are deterministic (seeded); they take a few seconds each once the
+kernels are compiled.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import subprocess
+import sys
+import tempfile
+from collections.abc import Callable
+from typing import Any
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+PUSHES_N = (40, 45, 50, 55, 60)
+"""x pushes of case 3 tried, N (the shipped scenario has 40 N)."""
+
+
+def _case3(*overrides: str) -> Any:
+    from cdpr_cli.scenario.loader import load_scenario
+
+    return load_scenario(ROOT / "scenarios" / "case3.yaml", list(overrides)).model
+
+
+def case3_push_threshold() -> str:
+    """Markdown table: x push (N) against BVLS's wrench-missed steps on case 3."""
+    from cdpr_cli.sim.runner import simulate_in_memory
+
+    lines = ["| x push (N) | status | wrench missed (of 20,001 steps) | first miss (s) |",
+             "|---:|---|---:|---:|"]
+    for push in PUSHES_N:
+        sc = _case3(f"disturbances.0.value=[{push}, 0, 0, 0, 0, 0]")
+        summary, _ = simulate_in_memory(sc, allocator="bvls")
+        m = summary.metrics
+        first = m["wrench_miss_first_time"]
+        lines.append(f"| {push} | {summary.status} | {int(m['wrench_missed_steps']):,} | "
+                     + (f"{first:.3f}" if first >= 0 else "-") + " |")
+    return "\n".join(lines)
+
+
+def case3_nullspace_requests() -> str:
+    """One sentence: the smallest and largest tension the null-space method requests."""
+    from cdpr_cli.sim.runner import simulate_in_memory
+
+    _, arrays = simulate_in_memory(_case3(), allocator="nullspace")
+    req = arrays["tension_requested"]
+    return (f"The null-space method requests {float(req.min()):.1f} … {float(req.max()):.1f} N "
+            "on case 3 (bounds [0, 200] N).")
+
+
+def sweep_unknown_allocator() -> str:
+    """The first line of `cdpr sweep` on a file that sweeps an unknown allocator."""
+    with tempfile.TemporaryDirectory() as tmp:
+        sw = Path(tmp) / "sw.yaml"
+        sw.write_text(f"schema_version: 1\nname: sw\nbase: {ROOT / 'scenarios' / 'case1.yaml'}"
+                      "\ngrid:\n  allocator.method: [bvls, simplex]\n", encoding="utf-8")
+        r = subprocess.run([sys.executable, "-m", "cdpr_cli", "sweep", "sw.yaml", "--dry-run"],
+                           cwd=tmp, capture_output=True, text=True, timeout=600)
+    line = next(ln for ln in r.stderr.splitlines() if "unknown allocator" in ln)
+    return "```\n" + line.removeprefix("error: ") + "\n```"
+
+
+BLOCKS: dict[str, tuple[str, Callable[[], str]]] = {
+    "case3-push-threshold": ("docs/plant-models.md", case3_push_threshold),
+    "case3-nullspace-requests": ("docs/plant-models.md", case3_nullspace_requests),
+    "sweep-unknown-allocator": ("docs/sweeps.md", sweep_unknown_allocator),
+}
+"""Block name -> (page, function returning the block's Markdown)."""
+
+
+def _pattern(name: str) -> re.Pattern[str]:
+    return re.compile(rf"(<!-- docs_tables:{re.escape(name)}:begin -->)\n(.*?)\n?"
+                      rf"(<!-- docs_tables:{re.escape(name)}:end -->)", re.S)
+
+
+def current(name: str) -> str:
+    """The block as it stands in its page."""
+    page, _ = BLOCKS[name]
+    found = _pattern(name).search((ROOT / page).read_text(encoding="utf-8"))
+    if found is None:
+        raise SystemExit(f"{page}: no docs_tables:{name} markers")
+    return found.group(2)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("names", nargs="*", help=f"blocks ({', '.join(BLOCKS)}); default all")
+    parser.add_argument("--check", action="store_true", help="exit 1 when a page differs")
+    args = parser.parse_args(argv)
+    stale = []
+    for name in args.names or list(BLOCKS):
+        page, make = BLOCKS[name]
+        text = make()
+        if args.check:
+            if current(name) != text:
+                stale.append(name)
+            continue
+        path = ROOT / page
+        old = path.read_text(encoding="utf-8")
+        new, n = _pattern(name).subn(
+            lambda m, t=text: m.group(1) + "\n" + t + "\n" + m.group(3), old)
+        if n != 1:
+            raise SystemExit(f"{page}: expected one docs_tables:{name} block, found {n}")
+        path.write_text(new, encoding="utf-8")
+        print(f"{page}: {name} updated", file=sys.stderr)
+    for name in stale:
+        print(f"{BLOCKS[name][0]}: {name} differs from `python scripts/docs_tables.py {name}`",
+              file=sys.stderr)
+    return 1 if stale else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
