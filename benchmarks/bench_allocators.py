@@ -198,20 +198,23 @@ def render(results: dict[str, Any], baseline: dict[str, float], info: dict[str, 
         f"({info['cores']} logical cores, load {info['load'][0]:.2f}); python "
         f"{info['python']}, numpy {info['numpy']}, scipy {info['scipy']}, numba "
         f"{info['numba']}, qpsolvers {info['qpsolvers']}; cdpr @ {info['commit']}. "
-        f"{K:,} random problems of the case 1 robot ({reachable:.1%} reachable by the LP); "
-        f"the case 2 path has {n_path:,} steps.",
+        f"Random problems of the case 1 robot ({reachable:.1%} of {K:,} reachable by the "
+        f"LP): each method's count is in the Problems column (the methods that are not "
+        f"compiled get the first {min(r['n'] for r in results.values()):,}); the case 2 "
+        f"path has {n_path:,} steps.",
         "",
-        "| Method | Compiled | Median (µs) | p99 (µs) | Goal | Success vs LP | False "
+        "| Method | Compiled | Problems | Median (µs) | p99 (µs) | Goal | Success vs LP | False "
         "feasible | Max bound violation (N) | Case 2 path: max \\|Δτ\\| (N) | mean \\|Δτ\\| (N) "
         "| infeasible steps |",
-        "|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|",
+        "|---|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|",
     ]
     for name, r in results.items():
         goal = GOALS_US.get(name)
         verdict = "-" if goal is None else (
             f"≤ {goal:g} µs: {'pass' if r['median_us'] <= goal else 'FAIL'}")
         lines.append(
-            f"| `{name}` | {'yes' if r['compiled'] else 'no'} | {r['median_us']:.2f} | "
+            f"| `{name}` | {'yes' if r['compiled'] else 'no'} | {r['n']:,} | "
+            f"{r['median_us']:.2f} | "
             f"{r['p99_us']:.2f} | {verdict} | {r['success']:.2%} | {r['false_positive']} | "
             f"{r['max_bound_violation']:.3g} | {r['path_max_step']:.4g} | "
             f"{r['path_mean_step']:.3g} | {r['path_infeasible']} |")
