@@ -141,3 +141,61 @@ def test_validate_does_not_import_numpy() -> None:
                          timeout=60)
     assert out.returncode == 0, out.stderr
     assert "HEAVY []" in out.stdout
+
+
+def _elastic_one_substep(tmp_path: Path) -> tuple[str, int]:
+    """case1 with elastic cables and one RK4 substep (too few: run refuses it); the
+    file and the 1-based line of ``substeps``."""
+    text = BASE.replace("seed: 0", "seed: 0\n").rstrip() + "\n"
+    text = text.replace("robot:\n", "robot:\n  cable_model: {type: elastic}\n  winches: {}\n", 1)
+    path = write(tmp_path, "elastic.yaml", text)
+    line = next(i for i, ln in enumerate(text.splitlines(), 1) if "substeps: 1" in ln)
+    return path, line
+
+
+def test_validate_refuses_what_run_refuses_before_its_loop(tmp_path: Path) -> None:
+    path, line = _elastic_one_substep(tmp_path)
+    val = cdpr("validate", path)
+    assert val.returncode == 2, val.stdout + val.stderr
+    assert ": ok" not in val.stdout
+    (issue,) = [ISSUE_LINE.match(ln) for ln in val.stderr.splitlines() if "substeps" in ln]
+    assert issue is not None
+    assert (issue["file"], int(issue["line"]), issue["path"]) == (path, line,
+                                                                  "simulation.substeps")
+    run = cdpr("run", path, "-o", str(tmp_path / "r.h5"))
+    assert run.returncode == 2
+    assert f"{path}:{line}:" in run.stderr  # the file's position, not the scenario's name
+    assert not (tmp_path / "r.h5").exists()
+    fixed = cdpr("validate", path, "--set", "simulation.substeps=8")
+    assert fixed.returncode == 0, fixed.stderr
+
+
+def test_validate_refuses_a_run_beyond_the_resource_limits(tmp_path: Path) -> None:
+    for extra in ((), ("--no-preflight",)):
+        val = cdpr("validate", *extra, str(CASE1), "--set", "simulation.dt=1e-9")
+        assert val.returncode == 2
+        lines = val.stderr.splitlines()
+        assert lines and all(ln.startswith(f"{CASE1}:") for ln in lines), lines
+        assert any("15.9 TB" in ln and "--allow-large" in ln for ln in lines), lines
+
+
+@pytest.mark.parametrize("key, shown", [("~", "null"), ("3", "3"), ("on", "true")])
+def test_a_key_that_is_not_a_string_is_reported_at_its_line(tmp_path: Path, key: str,
+                                                            shown: str) -> None:
+    text = BASE.rstrip("\n") + f"\n{key}: 1\n"
+    path = write(tmp_path, "k.yaml", text)
+    out = cdpr("validate", "--no-preflight", path)
+    assert out.returncode == 2
+    line = len(text.splitlines())
+    assert f"{path}:{line}:1: a key must be a string, got {shown}" in out.stderr, out.stderr
+
+
+def test_gravity_pointing_up_warns(tmp_path: Path) -> None:
+    path = write(tmp_path, "g.yaml", BASE.replace("gravity: [0.0, 0.0, -9.8]",
+                                                  "gravity: [0, 0, +9.8]"))
+    assert "+9.8" in Path(path).read_text()
+    out = cdpr("validate", "--strict", path)
+    assert out.returncode == 1, out.stderr
+    assert "gravity 9.8 m/s^2 points up (+z)" in out.stderr
+    ok = cdpr("validate", "--strict", str(CASE1))
+    assert ok.returncode == 0 and "points up" not in ok.stderr

@@ -25,12 +25,8 @@ from cdpr_cli.model.robot import robot_arrays
 from cdpr_cli.scenario.loader import load_scenario_text
 from cdpr_cli.sim.runner import simulate_in_memory
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference" / "caspr"
-if not REF.is_dir():  # the worktree sits next to shared/ on the project machine
-    REF = Path("/work/shared/reference/caspr")
+REF = Path(__file__).resolve().parents[1] / "scenarios" / "robots" / "caspr"  # shipped, BSD-3
 MODELS = ["CoGiRo", "IPAnema_1", "IPAnema_2", "CAROCA"]
-
-pytestmark = pytest.mark.skipif(not REF.is_dir(), reason="CASPR reference models not present")
 
 
 def files(model: str) -> tuple[Path, Path, Path]:

@@ -22,7 +22,7 @@ def command(as_json: bool = JSON_OPTION, debug: bool = DEBUG_OPTION) -> None:
 
         cdpr env
 
-        cdpr env --json
+        cdpr env --json > results/env.json
     """
     with reported_errors(debug):
         from cdpr_cli.allocation.registry import ALLOCATORS

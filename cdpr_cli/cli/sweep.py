@@ -26,6 +26,7 @@ from cdpr_cli.cli.common import (
     fail,
     reported_errors,
 )
+from cdpr_cli.errors import printable_lines
 
 
 class _DefaultRun(TyperGroup):
@@ -39,7 +40,11 @@ class _DefaultRun(TyperGroup):
 
 app = typer.Typer(cls=_DefaultRun, no_args_is_help=True, add_completion=False,
                   help="Parameter studies: `cdpr sweep FILE` runs a sweep file (or a scenario "
-                       "with -p KEY=V1,V2), `cdpr sweep report DIR` draws one.")
+                       "with -p KEY=V1,V2), `cdpr sweep report DIR` draws one.\n\n"
+                       "Examples:\n\n"
+                       "    cdpr sweep scenarios/sweeps/case2-robustness.yaml --dry-run\n\n"
+                       "    cdpr sweep case2 -p allocator.method=bvls,nullspace -p seed=0,1\n\n"
+                       "    cdpr sweep report results/sweep-case2-robustness")
 
 TARGET_ARGUMENT = typer.Argument(
     ..., help="A sweep file (schema_version, base, grid, random, seeds, store), or a "
@@ -206,8 +211,8 @@ def run_command(
             return
         where = (f"Dask ({dask})" if dask else "this process" if n_jobs == 1
                  else f"{n_jobs} local processes")
-        err(f"sweep {spec.name}: {len(p.cases)} cases on {where} -> {out_dir} (store: "
-            f"{spec.store}, about {p.disk_bytes / 1e6:.3g} MB)")
+        err(f"sweep {printable_lines(spec.name)}: {len(p.cases)} cases on {where} -> "
+            f"{out_dir} (store: {spec.store}, about {p.disk_bytes / 1e6:.3g} MB)")
         # the workers compile or load their configurations' loops; the progress lines
         # (at least every 10 s) say the sweep is alive meanwhile
         progress = _Progress(not quiet, None)
@@ -229,7 +234,7 @@ def run_command(
         from cdpr_cli.study.summary import read_summary
 
         man, rows = read_summary(out_dir)
-        print(group_table(man, rows))
+        print(printable_lines(group_table(man, rows)))
         if not no_report:
             page = write_report(out_dir)
             err(f"report: {page}")
@@ -243,8 +248,8 @@ def _print_dry_run(p: Any, out_dir: Path) -> None:
     from cdpr_cli.study.runner import first_cases
 
     spec = p.spec
-    print(f"sweep {spec.name}: {len(p.cases)} cases = {spec.n_grid} grid point(s) x "
-          f"{spec.n_draws} draw(s) x {spec.seeds or 1} seed(s); every case is valid")
+    print(f"sweep {printable_lines(spec.name)}: {len(p.cases)} cases = {spec.n_grid} grid "
+          f"point(s) x {spec.n_draws} draw(s) x {spec.seeds or 1} seed(s); every case is valid")
     print(f"base: {spec.base}; store: {spec.store}"
           + (f" (every {spec.stride}th sample)" if spec.store == "decimated" else ""))
     print(f"disk: about {p.disk_bytes / 1e6:.3g} MB in {out_dir}")
@@ -252,7 +257,7 @@ def _print_dry_run(p: Any, out_dir: Path) -> None:
     if shown:
         print(f"first {len(shown)} case(s):")
         for c in shown:
-            print("  " + ", ".join(f"{k}={v}" for k, v in c.items()))
+            print(printable_lines("  " + ", ".join(f"{k}={v}" for k, v in c.items())))
 
 
 @app.command("report")
@@ -260,11 +265,16 @@ def report_command(
     folder: Path = FOLDER_ARGUMENT,
     debug: bool = DEBUG_OPTION,
 ) -> None:
-    """Draw a sweep folder: box plots per grid group, metric vs random parameters, failures."""
+    """Draw a sweep folder: box plots per grid group, metric vs random parameters, failures.
+
+    Examples:
+
+        cdpr sweep report results/sweep-case2-robustness
+    """
     with reported_errors(debug):
         from cdpr_cli.study.report import group_table, write_report
         from cdpr_cli.study.summary import read_summary
 
         man, rows = read_summary(folder)
-        print(group_table(man, rows))
+        print(printable_lines(group_table(man, rows)))
         err(f"report: {write_report(folder)}")

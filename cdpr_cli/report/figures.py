@@ -126,10 +126,35 @@ def _prepare(runs: Sequence[RunResults], labels: Sequence[str] | None) -> _Runs:
     prefix = f"{scenarios[0]}/"
     if len(scenarios) == 1 and all(n.startswith(prefix) for n in names):
         names = [n[len(prefix):] for n in names]
+    plain = list(names)
+    for j, i in _identical_to_earlier(runs).items():  # its curves hide the earlier run's
+        names[j] = f"{plain[j]} = {plain[i]}"
     for i, r in enumerate(runs):
         if not r.complete:
             names[i] += f" ({r.status} at {r.time[-1]:.2f} s)"
     return _Runs(runs, names, ", ".join(scenarios))
+
+
+def _identical_to_earlier(runs: Sequence[RunResults]) -> dict[int, int]:
+    """``{j: i}`` for each run j whose time, pose and applied tensions equal those of an
+    earlier run i bit for bit (BVLS and QP on a feasible path): drawn over it, it hides
+    it, so its legend says so."""
+    out: dict[int, int] = {}
+    keys = ("state/pose", "tension/applied")
+    for j in range(1, len(runs)):
+        for i in range(j):
+            if i in out:
+                continue
+            a, b = runs[i], runs[j]
+            try:
+                same = (a.n_samples == b.n_samples and np.array_equal(a.time, b.time)
+                        and all(np.array_equal(a[k], b[k]) for k in keys))
+            except (KeyError, ValueError):  # series not loaded, or shapes differ
+                same = False
+            if same:
+                out[j] = i
+                break
+    return out
 
 
 def _new_figure(height: float, width: float = 7.5) -> Figure:
@@ -289,7 +314,8 @@ def _add_inset(ax: Axes, data: _Runs, j: int, reference: NDArray[Any],
         right = 0.5 * (t0 + t1) < 0.5 * (xl0 + xl1)
         bounds = (1 - 0.015 - _INSET_W if right else 0.09, 1 - 0.04 - _INSET_H,
                   _INSET_W, _INSET_H)
-    ax.axvspan(t0, t1, color="0.55", alpha=0.18, linewidth=0, zorder=0)
+    ax.axvspan(t0, t1, color="0.55", alpha=0.18, linewidth=0, zorder=0,
+               label=INSET_BAND_LABEL)
     ins = ax.inset_axes(bounds)
     ins.axhline(0.0, zorder=3, **REFERENCE_STYLE)
     for r, _, colour in data.items:
@@ -330,8 +356,17 @@ def _tracking(data: _Runs, dofs: Sequence[int], title: str, inset: bool) -> Figu
     axes[-1].set_xlabel("t [s]")
     fig.suptitle(f"{title} — {data.title}")
     order = [len(labels) - 1, *range(len(labels) - 1)]  # reference first
-    _figure_legend(fig, [handles[i] for i in order], [labels[i] for i in order])
+    handles, labels = [handles[i] for i in order], [labels[i] for i in order]
+    if inset and any(p.get_label() == INSET_BAND_LABEL for ax in axes for p in ax.patches):
+        from matplotlib.patches import Patch
+
+        handles.append(Patch(color="0.55", alpha=0.18, linewidth=0))
+        labels.append(INSET_BAND_LABEL)
+    _figure_legend(fig, handles, labels)
     return fig
+
+
+INSET_BAND_LABEL = "shaded: the stretch the inset magnifies"
 
 
 def translational_tracking(runs: Sequence[RunResults],
@@ -527,15 +562,47 @@ def tracking_error(runs: Sequence[RunResults], labels: Sequence[str] | None = No
         return fig
 
 
+MAX_CABLE_AXES = 24
+"""Beyond this many cables the tension figure aggregates them (one axis per run)."""
+
+
+def _cable_tensions_aggregated(data: _Runs, m: int) -> Figure:
+    """Tensions of many cables: per run, the band from the smallest to the largest
+    applied tension over the cables at each sample, the median, and the bounds (N)."""
+    fig = _new_figure(2.0 * len(data.runs) + 1.0)
+    axes = np.atleast_1d(fig.subplots(len(data.runs), 1, sharex=True, squeeze=False)[:, 0])
+    for ax, (r, name, colour) in zip(axes, data.items, strict=True):
+        tau = r["tension/applied"]
+        with np.errstate(invalid="ignore"):
+            low, mid, high = (np.nanmin(tau, axis=1), np.nanmedian(tau, axis=1),
+                              np.nanmax(tau, axis=1))
+        tt, lo_ = decimate(r.time, low)
+        th, hi_ = decimate(r.time, high)
+        ax.plot(tt, lo_, color=colour, linewidth=0.8)
+        ax.plot(th, hi_, color=colour, linewidth=0.8)
+        _plot(ax, r.time, mid, color=colour, linewidth=1.2, linestyle="--")
+        for b in (float(np.min(r.tension_min)), float(np.max(r.tension_max))):
+            ax.axhline(b, color="0.25", linestyle="-.", linewidth=0.9, zorder=1)
+        ax.set_title(f"{name}: {r.n_cables} cables, smallest and largest (solid), median "
+                     "(dashed), bounds (dash-dot)", loc="left", pad=2, fontsize=8)
+        ax.set_ylabel("τ [N]")
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"Cable tensions of {m} cables, aggregated — {data.title}")
+    return fig
+
+
 def cable_tensions(runs: Sequence[RunResults], labels: Sequence[str] | None = None) -> Figure:
     """Applied tension of every cable against time (N), with the bounds drawn.
 
     One axis per cable; the requested tension is drawn dotted where it differs from
-    the applied one (an allocator that does not enforce the bounds).
+    the applied one (an allocator that does not enforce the bounds). Beyond
+    :data:`MAX_CABLE_AXES` cables, one axis per run shows the spread over the cables.
     """
     with figure_style():
         data = _prepare(runs, labels)
         m = max(r.n_cables for r in data.runs)
+        if m > MAX_CABLE_AXES:
+            return _cable_tensions_aggregated(data, m)
         rows = math.ceil(m / 2)
         fig = _new_figure(1.55 * rows + 0.9)
         grid = np.atleast_2d(fig.subplots(rows, 2, sharex=True, sharey=True))

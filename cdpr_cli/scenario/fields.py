@@ -79,6 +79,14 @@ PosFloat = Annotated[Float, Field(gt=0)]
 NonNegFloat = Annotated[Float, Field(ge=0)]
 Int = Annotated[int, Strict()]
 
+# Physical ranges of the elastic cable and winch parameters: generous (the largest
+# steel wire ropes have EA ~ 1e9 N, the smallest drums r ~ 1 cm) but far from the
+# float limits, so no product of them overflows (EA 1e308 or r 1e-300 did).
+MAX_EA = 1e12
+"""Largest axial stiffness, N (a 0.1 m steel rod: 2e11 Pa x 7.9e-3 m^2 = 1.6e9 N)."""
+EAFloat = Annotated[Float, Field(ge=1.0, le=MAX_EA)]
+DampingFloat = Annotated[Float, Field(ge=0.0, le=1e9)]
+
 
 def _of_length(n: int) -> Any:
     """Before-validator: a list (or tuple) of exactly ``n`` items, with a readable message."""
@@ -111,6 +119,11 @@ NonNegVec6 = Annotated[
     _of_length(6),
 ]
 Mat3 = Annotated[tuple[Vec3, Vec3, Vec3], _of_length(3)]
+MAX_COM_OFFSET = 1e3
+"""Largest coordinate of a centre of mass off the platform origin, m (1e200 overflowed
+the gravity moment)."""
+ComFloat = Annotated[Float, Field(ge=-MAX_COM_OFFSET, le=MAX_COM_OFFSET)]
+ComVec3 = Annotated[tuple[ComFloat, ComFloat, ComFloat], _of_length(3)]
 ZERO6: tuple[float, float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 

@@ -19,6 +19,7 @@ from cdpr_cli.scenario.control import (
     _plant_model,
 )
 from cdpr_cli.scenario.fields import (
+    MAX_SAMPLES,
     MAX_SUBSTEPS,
     ZERO6,
     Float,
@@ -163,7 +164,7 @@ class Sensing(_Model):
     type : {"state", "encoders"}
     resolution : float
         Encoder resolution, m of cable per count, >= 0 (0: not quantised). Default
-        1e-6 m (the issue's example; GRAB's winches store 5.9e-8 m per count).
+        1e-6 m (a fine encoder; GRAB's winches store 5.9e-8 m per count).
     noise_std : float
         Gaussian length noise, m, >= 0, redrawn every period (seeded).
     offset : {"absolute", "relative"}
@@ -172,7 +173,8 @@ class Sensing(_Model):
     offset_std : float
         m, >= 0; only with ``offset: relative``.
     delay : int
-        Control periods between a measurement and its use, >= 0 (applies to both types).
+        Control periods between a measurement and its use, >= 0 (applies to both types);
+        its buffer counts in the run's memory budget (:mod:`cdpr_cli.sim.budget`).
     velocity : {"difference", "jacobian"}
         Encoders only: the pose rate is the filtered difference of successive FK poses,
         or the least-squares solution of ``J Xd = l_dot`` from filtered length differences.
@@ -188,7 +190,7 @@ class Sensing(_Model):
     noise_std: NonNegFloat = 0.0
     offset: Literal["absolute", "relative"] = "absolute"
     offset_std: NonNegFloat = 0.0
-    delay: Annotated[Int, Field(ge=0)] = 0
+    delay: Annotated[Int, Field(ge=0, le=MAX_SAMPLES)] = 0
     velocity: Literal["difference", "jacobian"] = "difference"
     velocity_cutoff: PosFloat | None = 50.0
 
