@@ -43,7 +43,7 @@ _PUBLIC: dict[str, str] = {
     **dict.fromkeys(("CdprError", "Issue", "ScenarioError", "UnknownNameError",
                      "UnsupportedRobotError", "ResultsFileError", "OutputError",
                      "IncompatibleRunsError"), "cdpr_cli.errors"),
-    "ResourceLimitError": "cdpr_cli.sim.budget",
+    "ResourceLimitError": "cdpr_cli.budget",
     "SweepFolderError": "cdpr_cli.study.summary",
 }
 """Public name -> the module defining it (imported on first access)."""
@@ -99,6 +99,7 @@ if _TYPE_CHECKING:  # what type checkers and IDEs see; at run time __getattr__ i
     from cdpr_cli.api import simulate as simulate
     from cdpr_cli.api import sweep as sweep
     from cdpr_cli.api import workspace as workspace
+    from cdpr_cli.budget import ResourceLimitError as ResourceLimitError
     from cdpr_cli.errors import CdprError as CdprError
     from cdpr_cli.errors import IncompatibleRunsError as IncompatibleRunsError
     from cdpr_cli.errors import Issue as Issue
@@ -114,7 +115,6 @@ if _TYPE_CHECKING:  # what type checkers and IDEs see; at run time __getattr__ i
     from cdpr_cli.results import Study as Study
     from cdpr_cli.results import Tensions as Tensions
     from cdpr_cli.results import WorkspaceMap as WorkspaceMap
-    from cdpr_cli.sim.budget import ResourceLimitError as ResourceLimitError
     from cdpr_cli.study.summary import SweepFolderError as SweepFolderError
 
 

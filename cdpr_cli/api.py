@@ -368,8 +368,8 @@ def simulate(scenario: Scenario | str | os.PathLike[str], *, allocator: str | No
     KeyboardInterrupt
         Ctrl-C before the first sample was computed.
     """
+    from cdpr_cli.budget import ResourceLimitError, estimate_run, run_limits
     from cdpr_cli.results import Run, memory_results
-    from cdpr_cli.sim.budget import ResourceLimitError, estimate_run, run_limits
     from cdpr_cli.sim.interrupts import Interrupts
     from cdpr_cli.sim.runner import INTERRUPTED, MemorySink
     from cdpr_cli.sim.runner import simulate as run_loop
@@ -425,10 +425,10 @@ def run(scenario: Scenario | str | os.PathLike[str], path: str | os.PathLike[str
     KeyboardInterrupt
         Ctrl-C before the first sample (nothing was written).
     """
+    from cdpr_cli.budget import check_run
     from cdpr_cli.io.output import check_output
     from cdpr_cli.io.reader import read_results
     from cdpr_cli.results import Run
-    from cdpr_cli.sim.budget import check_run
     from cdpr_cli.sim.interrupts import Interrupts
     from cdpr_cli.sim.runner import run_scenario
 
@@ -596,9 +596,9 @@ def workspace(scenario: Scenario | str | os.PathLike[str], *,
     """
     import math
 
+    from cdpr_cli.budget import check_map
     from cdpr_cli.results import WorkspaceMap
     from cdpr_cli.scenario.models import grid_poses
-    from cdpr_cli.sim.budget import check_map
     from cdpr_cli.workspace.grid import MAX_POINTS, build_grid, compute_map, grid_shape
     from cdpr_cli.workspace.robot import WorkspaceRobot
     from cdpr_cli.workspace.settings import grid_size_issue, resolve_settings

@@ -13,7 +13,8 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "cdpr_cli"
 
-BASE = {"errors", "registry", "plugins", "compose", "cache", "_clock", "versions", "bundled",
+BASE = {"errors", "registry", "plugins", "compose", "cache", "budget", "_clock", "versions",
+        "bundled",
         "trajectory", "__init__"}
 """Top-level modules everything may use (they import only each other)."""
 
@@ -27,6 +28,10 @@ LAYERS: list[set[str]] = [
     {"cli", "docs", "__main__", "api", "results", "kinematics"},
 ]
 """Bottom to top. A part may import its own layer's parts (one way only) and any below."""
+
+APART = {("workspace", "sim")}
+"""Pairs that may not import each other although the layers allow it: the workspace's
+analyses use the model, never the simulator."""
 
 
 def _part(module: str) -> str | None:
@@ -83,6 +88,12 @@ def test_every_arrow_points_down() -> None:
     up = [f"{src} -> {dst} ({', '.join(where)})" for (src, dst), where in _edges().items()
           if _layer(dst) > _layer(src)]
     assert not up, "imports pointing up a layer:\n" + "\n".join(up)
+
+
+def test_parts_kept_apart_stay_apart() -> None:
+    found = [f"{src} -> {dst} ({', '.join(where)})" for (src, dst), where in _edges().items()
+             if (src, dst) in APART or (dst, src) in APART]
+    assert not found, "\n".join(found)
 
 
 def test_no_two_parts_import_each_other() -> None:

@@ -85,7 +85,8 @@ def _run_allocators(scenario: Path, names: list[str], overrides: list[str],
     for name in names:
         get_allocator(name)  # every name checked before anything runs
     directory = out_dir if out_dir is not None else Path("reports") / loaded.model.name
-    from cdpr_cli.sim.budget import check_before_loop, check_run
+    from cdpr_cli.budget import check_run
+    from cdpr_cli.sim.budget import check_before_loop
 
     check_run(loaded.model, directory / "run.h5", allow_large)  # each run is this large
     for name in names:  # what run refuses before its loop, at the file's positions

@@ -63,7 +63,8 @@ def command(
         loaded = load_scenario(scenario, overrides or ())
         if allocator is not None:
             get_allocator(allocator)
-        from cdpr_cli.sim.budget import check_before_loop, check_run
+        from cdpr_cli.budget import check_run
+        from cdpr_cli.sim.budget import check_before_loop
 
         out = output or Path("results") / f"{loaded.model.name}.h5"
         check_run(loaded.model, out, allow_large)  # before anything is computed or written

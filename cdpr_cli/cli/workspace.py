@@ -122,7 +122,7 @@ def _run(scenario: Path, *, resolution: str | None, bounds: str | None,
             MAX_POINTS, resolution is not None)])
     shape = grid_shape(settings.lower, settings.upper, settings.resolution)
     n_poses = math.prod(shape) * len(settings.orientations)
-    from cdpr_cli.sim.budget import WARN_MAP_SECONDS, check_map
+    from cdpr_cli.budget import WARN_MAP_SECONDS, check_map
 
     budget = check_map(loaded.model.robot.n_cables, n_poses, allow_large)
     if budget.seconds > WARN_MAP_SECONDS:

@@ -174,7 +174,7 @@ class Sensing(_Model):
         m, >= 0; only with ``offset: relative``.
     delay : int
         Control periods between a measurement and its use, >= 0 (applies to both types);
-        its buffer counts in the run's memory budget (:mod:`cdpr_cli.sim.budget`).
+        its buffer counts in the run's memory budget (:mod:`cdpr_cli.budget`).
     velocity : {"difference", "jacobian"}
         Encoders only: the pose rate is the filtered difference of successive FK poses,
         or the least-squares solution of ``J Xd = l_dot`` from filtered length differences.

@@ -168,7 +168,7 @@ def check_size(spec: SweepSpec, max_cases: int = MAX_CASES) -> None:
             f"the sweep has {spec.n_cases:,} cases (grid {spec.n_grid} x draws {spec.n_draws}"
             f" x seeds {spec.seeds or 1}), more than the limit of {max_cases:,}; "
             "raise it with --max-cases N if that is what you want")
-    from cdpr_cli.sim.budget import BASE_MEMORY_BYTES, available_memory, human_bytes
+    from cdpr_cli.budget import BASE_MEMORY_BYTES, available_memory, human_bytes
 
     need = BASE_MEMORY_BYTES + spec.n_cases * PLAN_BYTES_PER_CASE
     avail = available_memory()
@@ -181,7 +181,7 @@ def check_size(spec: SweepSpec, max_cases: int = MAX_CASES) -> None:
 
 def check_runnable(cases: Sequence[Case], models: Sequence[Any]) -> None:
     """Refuse the sweep when ``cdpr run`` would refuse one of its cases before its loop:
-    the resource limits of :func:`cdpr_cli.sim.budget.run_limits` and the kernel inputs
+    the resource limits of :func:`cdpr_cli.budget.run_limits` and the kernel inputs
     (elastic substeps, allocator and cable count, ...), before any case starts.
 
     Raises
@@ -189,7 +189,7 @@ def check_runnable(cases: Sequence[Case], models: Sequence[Any]) -> None:
     SweepTooLargeError
         Naming the first cases refused (at most 3) and why.
     """
-    from cdpr_cli.sim.budget import estimate_run, run_limits
+    from cdpr_cli.budget import estimate_run, run_limits
     from cdpr_cli.sim.runner import build_setup
 
     refused: list[str] = []

@@ -14,7 +14,7 @@ concerns, not an error: a user may study an infeasible path on purpose.
 
 The wrench-feasibility check costs C(m, 5) facets per sample (m cables): 56 with 8
 cables, 142,506 with 30, 8e12 with 1,000. Its cost is estimated first
-(:func:`cdpr_cli.sim.budget.estimate_map`); the samples are thinned to stay within
+(:func:`cdpr_cli.budget.estimate_map`); the samples are thinned to stay within
 :data:`MAX_SECONDS`, and beyond that budget (or the memory limit) for a single pose the
 check is skipped with a warning that says so. It runs in slices of at most
 :data:`SLICE_SECONDS`, so Ctrl-C stops it.
@@ -110,7 +110,7 @@ def check_path(loaded: LoadedScenario) -> list[Issue]:
             f"the reference path leaves the frame box at t = {t[i]:.4g} s (position "
             f"{np.array2string(pose[i, :3], precision=3)} m, box {lo.tolist()} .. {hi.tolist()}); "
             "the run will stop there as diverged")))
-    from cdpr_cli.sim.budget import MAX_MEMORY_BYTES, estimate_map, human_bytes
+    from cdpr_cli.budget import MAX_MEMORY_BYTES, estimate_map, human_bytes
 
     m = len(sc.robot.cables)
     one = estimate_map(m, 1)

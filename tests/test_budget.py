@@ -1,4 +1,4 @@
-"""Resource estimates before running (``cdpr_cli.sim.budget``), issue 15 "resource exhaustion".
+"""Resource estimates before running (``cdpr_cli.budget``), issue 15 "resource exhaustion".
 
 The file-size estimate is checked against files that ``cdpr run`` really writes; the
 refusals through the real command line, which must end before any kernel is loaded.
@@ -15,9 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from cdpr_cli.scenario.loader import load_scenario, load_scenario_text
-from cdpr_cli.sim import budget
-from cdpr_cli.sim.budget import (
+from cdpr_cli import budget
+from cdpr_cli.budget import (
     MAX_CABLES,
     ResourceLimitError,
     check_map,
@@ -25,6 +24,7 @@ from cdpr_cli.sim.budget import (
     estimate_map,
     estimate_run,
 )
+from cdpr_cli.scenario.loader import load_scenario, load_scenario_text
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE1 = ROOT / "scenarios" / "case1.yaml"
