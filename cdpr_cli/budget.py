@@ -135,8 +135,12 @@ def estimate_run(scenario: Scenario) -> RunEstimate:
     steps = samples * scenario.simulation.substeps
     n_random = sum(1 for d in scenario.disturbances if d.type == "random")
     rows = min(CHUNK_ROWS, samples)
-    per_sample = sample_bytes(m, scenario.robot.cable_model.type == "elastic",
-                              scenario.sensing is not None and scenario.sensing.type == "encoders")
+    from cdpr_cli.plant.registry import get_cable_model
+    from cdpr_cli.sensing.registry import get_sensing
+
+    sensing = get_sensing(scenario.sensing.type) if scenario.sensing else None
+    per_sample = sample_bytes(m, get_cable_model(scenario.robot.cable_model.type).has_winches,
+                              sensing is not None and sensing.records_lengths)
     chunk = rows * (per_sample + 8 * (6 * max(n_random, 1) + 12 + m))  # buffers + noise
     n = max(m, 6)
     scratch = 8 * (11 * n * n + 20 * n)  # bvls + lsq work: 11 n x n matrices, vectors

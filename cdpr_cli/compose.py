@@ -104,11 +104,15 @@ def source(binding: Binding) -> str:
     text += (_import("ALLOCATE_USER", binding.allocate_user) if binding.allocate_user
              else "ALLOCATE_USER = 0\n")
     if binding.closed_loop:
-        text += _import("CONTROL", binding.control)
         text += (_import("CONTROL_USER", binding.control_user) if binding.control_user
                  else "CONTROL_USER = 0\n")
-        text += _import("SENSE", binding.sense) + _import("STEP", binding.step)
-        text += _import("RECORD", binding.record)
+        # the per-step kernels are inlined into this configuration's loop (a call with
+        # their tuples of arrays costs more than the step); the allocator stays a call,
+        # compiled once and shared by every configuration that uses it
+        for alias, ref in (("CONTROL", binding.control), ("SENSE", binding.sense),
+                           ("STEP", binding.step), ("RECORD", binding.record)):
+            text += _import(f"_{alias}", ref)
+            text += f"{alias} = numba.njit(inline=\"always\")(_{alias}.py_func)\n"
         text += LOOP
     return text + BATCH
 

@@ -13,8 +13,7 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "cdpr_cli"
 
-BASE = {"errors", "registry", "plugins", "compose", "cache", "budget", "_clock", "versions",
-        "bundled",
+BASE = {"errors", "registry", "plugins", "compose", "cache", "_clock", "versions", "bundled",
         "trajectory", "__init__"}
 """Top-level modules everything may use (they import only each other)."""
 
@@ -22,7 +21,7 @@ LAYERS: list[set[str]] = [
     BASE,
     {"model", "allocation", "io"},
     {"plant", "controllers", "sensing"},
-    {"scenario"},
+    {"scenario", "budget"},
     {"sim"},
     {"study", "report", "workspace", "importers"},
     {"cli", "docs", "__main__", "api", "results", "kinematics"},

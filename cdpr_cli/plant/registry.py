@@ -32,9 +32,12 @@ class PlantSpec(Entry):
     code : int
         The tag the :class:`~cdpr_cli.plant.base.Plant` tuple carries, read by the
         controller's model wrench and by the elastic step.
+    models_offsets : bool
+        Whether a centre of mass off the platform origin and swivel pulleys are modelled.
     """
 
     code: int = PAPER
+    models_offsets: bool = True
 
 
 @dataclass(frozen=True)
@@ -55,6 +58,10 @@ class CableModelSpec(Entry):
     applied_is_request : bool
         Whether the applied tension is the (clipped) request; False when the cables make
         their own tension (elastic: from their stretch).
+    has_winches : bool
+        Whether the robot's ``winches`` are simulated (and their series recorded).
+    models_offsets : bool
+        Whether a centre of mass off the platform origin and swivel pulleys are modelled.
     """
 
     code: int = IDEAL
@@ -62,6 +69,8 @@ class CableModelSpec(Entry):
     record: str = ""
     needs_substeps: bool = False
     applied_is_request: bool = True
+    has_winches: bool = False
+    models_offsets: bool = True
 
 
 _P = "cdpr_cli.plant."
@@ -71,7 +80,7 @@ PLANTS: Registry[PlantSpec] = Registry("model", [
               "velocity, constant body inertia", kernel=_P + "paper:kernel", code=PAPER),
     PlantSpec("rigid_body", "exact Newton-Euler: omega = E(phi) phi_dot, world inertia "
               "R T R^T, gyroscopic term, unit quaternion inside the integrator",
-              kernel=_P + "rigid_body:kernel", code=RIGID_BODY),
+              kernel=_P + "rigid_body:kernel", code=RIGID_BODY, models_offsets=False),
 ])
 
 CABLE_MODELS: Registry[CableModelSpec] = Registry("cable model", [
@@ -81,7 +90,8 @@ CABLE_MODELS: Registry[CableModelSpec] = Registry("cable model", [
     CableModelSpec("elastic", "axially elastic cables on winches with a tension loop "
                    "(cable_model: elastic, winches: ...)", setup=_P + "cables:build_cables",
                    step=_P + "elastic:step_kernel", record=_P + "elastic:record_kernel",
-                   code=ELASTIC, needs_substeps=True, applied_is_request=False),
+                   code=ELASTIC, needs_substeps=True, applied_is_request=False,
+                   has_winches=True, models_offsets=False),
 ])
 
 

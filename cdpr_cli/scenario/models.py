@@ -338,9 +338,11 @@ def plant_support_problems(scenario: Scenario) -> list[Problem]:
     """Robot features the chosen plant does not model yet: a centre of mass off the platform
     origin and swivel pulleys are simulated by the ``paper`` model with ideal cables only."""
     problems: list[Problem] = []
+    from cdpr_cli.plant.registry import get_cable_model, get_plant
+
     sim_model = scenario.simulation.model
     cables = scenario.robot.cable_model.type
-    if sim_model == "paper" and cables == "ideal":
+    if get_plant(sim_model).models_offsets and get_cable_model(cables).models_offsets:
         return problems
     why = f"simulation.model {sim_model!r} with {cables} cables does not model it yet " \
           "(use model: paper with ideal cables)"

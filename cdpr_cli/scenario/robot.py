@@ -425,7 +425,9 @@ class Robot(_Model):
                     problems.append((("tension",),
                                      f"cable {i}: tension min ({a:g} N) must be below max "
                                      f"({b:g} N)"))
-        elastic = self.cable_model.type == "elastic"
+        from cdpr_cli.plant.registry import get_cable_model
+
+        elastic = get_cable_model(self.cable_model.type).has_winches
         if elastic and self.winches is None:
             problems.append((("winches",), "elastic cables need `winches` (drum_radius, "
                              "inertia, ...; `{}` takes the documented defaults)"))

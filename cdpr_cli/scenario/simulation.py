@@ -199,7 +199,10 @@ class Sensing(_Model):
         if self.offset_std > 0 and self.offset != "relative":
             raise PydanticCustomError(
                 "sensing_offset", "offset_std applies to `offset: relative` encoders", {})
-        if self.type == "state" and (self.noise_std > 0 or self.offset != "absolute"):
+        from cdpr_cli.sensing.registry import get_sensing
+
+        if not get_sensing(self.type).records_lengths and (self.noise_std > 0
+                                                           or self.offset != "absolute"):
             raise PydanticCustomError(
                 "sensing_state", "noise_std and offset apply to `type: encoders`; with "
                 "`type: state` use the `noise:` block", {})

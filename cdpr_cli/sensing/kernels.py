@@ -101,7 +101,9 @@ def sensing_setup(scenario: Scenario, m: int) -> SensingSetup:
         return SensingSetup(0.0, 0.0, np.zeros(m), 0, DIFFERENCE, 1.0, dt, home,
                             DEFAULT_MAX_ITER, DEFAULT_XTOL, 1e-9)
     offsets = np.zeros(m)
-    if s.type == "encoders" and s.offset == "relative" and s.offset_std > 0:
+    from cdpr_cli.sensing.registry import get_sensing
+
+    if get_sensing(s.type).records_lengths and s.offset == "relative" and s.offset_std > 0:
         rng = np.random.default_rng(np.random.SeedSequence(scenario.seed).spawn(5)[OFFSET_STREAM])
         offsets = s.offset_std * rng.standard_normal(m)
     cutoff = s.velocity_cutoff

@@ -308,8 +308,10 @@ def simulate_reference(scenario: Scenario, allocator: str | None = None) -> dict
     from cdpr_cli.scenario.models import SmcController
 
     ctrl = scenario.controller
-    if not isinstance(ctrl, SmcController) or (scenario.sensing is not None
-                                               and scenario.sensing.type != "state"):
+    from cdpr_cli.sensing.registry import get_sensing
+
+    if not isinstance(ctrl, SmcController) or (
+            scenario.sensing is not None and get_sensing(scenario.sensing.type).records_lengths):
         from cdpr_cli.errors import CdprError
 
         raise CdprError("the reference loop implements SMC with state sensing only")
