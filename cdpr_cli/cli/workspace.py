@@ -42,9 +42,16 @@ WRENCH_BOX_OPTION: Any = typer.Option(
     help="Half-widths (N, N m) of the required wrench box around gravity compensation "
          "[default: zero, the static workspace].")
 CRITERION_OPTION: Any = typer.Option(
-    None, "--criterion", metavar="wrench_feasible|wrench_closure",
-    help="Bounded tensions (capacity margin), or wrench closure (positive null vector, "
-         "bounds ignored) [default: wrench_feasible].")
+    None, "--criterion", metavar="CRITERION[+interference_free]",
+    help="wrench_feasible (bounded tensions, capacity margin), wrench_closure (positive "
+         "null vector, bounds ignored), dynamic_feasible (inverse dynamics over the "
+         "--velocity-box and --acceleration-box corners) or interference_free (no cable "
+         "collision); a wrench criterion and interference_free may be joined by '+' "
+         "[default: wrench_feasible].")
+GRID_OPTION: Any = typer.Option(
+    None, "--grid", metavar="cells|nodes",
+    help="Evaluate cell centres, or cell corners with the bounds included (CASPR's grids) "
+         "[default: workspace.grid, else cells].")
 JOBS_OPTION: Any = typer.Option(
     1, "--jobs", "-j", help="Threads for the map; the result does not depend on it.")
 OUTPUT_OPTION: Any = typer.Option(
@@ -65,6 +72,7 @@ def command(
     orientations: str | None = ORIENTATIONS_OPTION,
     wrench_box: str | None = WRENCH_BOX_OPTION,
     criterion: str | None = CRITERION_OPTION,
+    grid: str | None = GRID_OPTION,
     jobs: int = JOBS_OPTION,
     output: Path | None = OUTPUT_OPTION,
     plots: Path | None = PLOTS_OPTION,
@@ -86,26 +94,28 @@ def command(
     """
     with reported_errors(debug):
         code = _run(scenario, resolution=resolution, bounds=bounds, orientations=orientations,
-                    wrench_box=wrench_box, criterion=criterion, jobs=jobs, output=output,
+                    wrench_box=wrench_box, criterion=criterion, grid=grid, jobs=jobs,
+                    output=output,
                     plots=plots, check_path=path, overrides=list(set_ or ()),
                     allow_large=allow_large)
     raise typer.Exit(code)
 
 
 def _run(scenario: Path, *, resolution: str | None, bounds: str | None,
-         orientations: str | None, wrench_box: str | None, criterion: str | None, jobs: int,
-         output: Path | None, plots: Path | None, check_path: bool,
-         overrides: list[str], allow_large: bool = False) -> int:
+         orientations: str | None, wrench_box: str | None, criterion: str | None,
+         grid: str | None = None, jobs: int = 1,
+         output: Path | None = None, plots: Path | None = None, check_path: bool = False,
+         overrides: list[str] | None = None, allow_large: bool = False) -> int:
     from cdpr_cli.errors import Issue, ScenarioError
     from cdpr_cli.scenario.loader import load_scenario
     from cdpr_cli.workspace.settings import grid_size_issue, resolve_settings
 
     if jobs < 1:
         raise ScenarioError([Issue("--jobs", 0, 0, "jobs", f"must be >= 1, got {jobs}")])
-    loaded = load_scenario(scenario, overrides=overrides)
+    loaded = load_scenario(scenario, overrides=overrides or [])
     settings = resolve_settings(loaded, bounds=bounds, resolution=resolution,
                                 orientations=orientations, wrench_box=wrench_box,
-                                criterion=criterion)
+                                criterion=criterion, grid=grid)
 
     import numpy as np
 
@@ -121,7 +131,12 @@ def _run(scenario: Path, *, resolution: str | None, bounds: str | None,
             loaded, settings, int(estimate) if estimate < 1e15 else estimate,  # type: ignore[arg-type]
             MAX_POINTS, resolution is not None)])
     shape = grid_shape(settings.lower, settings.upper, settings.resolution)
+    if settings.grid == "nodes":
+        shape = (shape[0] + 1, shape[1] + 1, shape[2] + 1)
     n_poses = math.prod(shape) * len(settings.orientations)
+    if n_poses > MAX_POINTS:
+        raise ScenarioError([grid_size_issue(loaded, settings, n_poses, MAX_POINTS,
+                                             resolution is not None)])
     from cdpr_cli.sim.budget import WARN_MAP_SECONDS, check_map
 
     budget = check_map(loaded.model.robot.n_cables, n_poses, allow_large)
@@ -134,14 +149,20 @@ def _run(scenario: Path, *, resolution: str | None, bounds: str | None,
     out = check_output(output if output is not None else Path("results") / f"ws-{model.name}.h5",
                        [scenario])
     robot = WorkspaceRobot.from_scenario(model)
-    grid = build_grid(settings.lower, settings.upper, settings.resolution)
+    grid_ = build_grid(settings.lower, settings.upper, settings.resolution, settings.grid)
     half = np.asarray(settings.wrench_box)
+    extra: dict[str, Any] = {}
+    if "interference_free" in settings.criterion.split("+"):
+        from cdpr_cli.model.interference import InterferenceModel
+
+        extra["interference"] = InterferenceModel.from_scenario(model)
     from cdpr_cli.workspace.grid import numba_threads
 
     with numba_threads(jobs) as used:
         if used < jobs:
             print(f"note: --jobs {jobs} reduced to {used} (threads available)", file=sys.stderr)
-        wmap = _compute_with_progress(compute_map, robot, grid, settings, half, used, n_poses)
+        wmap = _compute_with_progress(compute_map, robot, grid_, settings, half, used, n_poses,
+                                      extra)
         path_check = None
         if check_path:
             from cdpr_cli.workspace.path import check_path as run_path_check
@@ -171,11 +192,12 @@ WORKSPACE_KERNELS = ("margin.margin_one",)
 
 
 def _compute_with_progress(compute_map: Any, robot: Any, grid: Any, settings: Any, half: Any,
-                           jobs: int, n_poses: int) -> Any:
+                           jobs: int, n_poses: int, extra: dict[str, Any] | None = None) -> Any:
     notice = CompileNotice(WORKSPACE_KERNELS, "workspace kernels")
     bar = progress_bar(n_poses, "workspace",
                        enabled=n_poses >= PROGRESS_MIN_POSES and sys.stderr.isatty())
-    kwargs = {"criterion": settings.criterion, "half_widths": half, "jobs": jobs}
+    kwargs = {"criterion": settings.criterion, "half_widths": half, "jobs": jobs,
+              **(extra or {})}
     notice.start()
     try:
         if bar is None:
@@ -198,21 +220,30 @@ def _report(name: str, wmap: Any, settings: Any, written: Path, figures: list[Pa
     s = wmap.summary()
     nx, ny, nz = wmap.grid.shape
     hx, hy, hz = wmap.grid.spacing
-    unit = "[N]" if wmap.criterion == "wrench_feasible" else "[-]"
+    unit = {"wrench_closure": "[-]", "interference_free": "[m]"}.get(wmap.margin_criterion,
+                                                                      "[N]")
+    kind = "nodes" if wmap.grid.kind == "nodes" else "points"
     lines = [
         f"workspace of {name}: {wmap.criterion}, grid {nx} x {ny} x {nz} = {s['n_points']:,} "
-        f"points (spacing {hx:.4g} x {hy:.4g} x {hz:.4g} m, bounds from {settings.bounds_from}), "
-        f"{s['n_orientations']} orientation(s)",
+        f"{kind} (spacing {hx:.4g} x {hy:.4g} x {hz:.4g} m, bounds from "
+        f"{settings.bounds_from}), {s['n_orientations']} orientation(s)",
         f"feasible volume: {s['feasible_volume']:.6g} m^3 ({100 * s['feasible_fraction']:.2f} % "
         f"of the grid, {s['n_feasible']:,} points)",
-        f"margin {unit} (moments divided by L = {wmap.moment_length:.4g} m), worst orientation "
-        f"per point: min {s['margin_min']:.6g}, median {s['margin_median']:.6g}, "
-        f"max {s['margin_max']:.6g}",
+        f"{wmap.margin_criterion} margin {unit}"
+        + (f" (moments divided by L = {wmap.moment_length:.4g} m)" if unit != "[m]" else "")
+        + f", worst orientation per point: min {s['margin_min']:.6g}, median "
+        f"{s['margin_median']:.6g}, max {s['margin_max']:.6g}",
         f"computed {wmap.margin.size:,} poses in {s['elapsed']:.3g} s "
         f"({s['poses_per_second']:,.0f} poses/s, {s['jobs']} job(s)); "
         f"{s['n_rank_deficient']} rank-deficient, {s['n_boundary']} within the boundary band "
         f"+-{wmap.tolerance:.3g}",
     ]
+    if wmap.interference is not None:
+        lines.append(
+            f"fails (poses): wrench criterion {s['n_wrench_fails']:,}, cable-cable "
+            f"{s['n_cable_cable']:,}, cable-platform {s['n_cable_platform']:,}, "
+            f"cable-obstacle {s['n_cable_obstacle']:,}; smallest cable-cable clearance "
+            f"{s['clearance_min']:.6g} m")
     if path_check is not None:
         p = path_check.summary()
         pose = ", ".join(f"{v:.4g}" for v in p["min_margin_pose"])

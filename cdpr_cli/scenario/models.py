@@ -496,6 +496,11 @@ class Robot(_Model):
         Default ideal cables.
     winches : Winches or None
         Required with elastic cables, refused with ideal ones.
+    cable_diameter : float
+        Cable diameter d, m, >= 0, used by the interference checks
+        (:mod:`cdpr_cli.model.interference`): two cables collide when their centre lines
+        are at most d apart. Default 0: only touching or crossing cables count (no
+        diameter is known for most robots; 6 mm Dyneema is IPAnema's and CoGiRo's).
     """
 
     frame: Annotated[Box | None, BeforeValidator(_frame_box)] = None
@@ -504,6 +509,7 @@ class Robot(_Model):
     tension: Tension
     cable_model: CableModel = CableModel()
     winches: Winches | None = None
+    cable_diameter: NonNegFloat = 0.0
 
     @field_validator("cables")
     @classmethod
@@ -1038,14 +1044,118 @@ class WorkspaceSpec(_Model):
         Orientations ``[phi_x, phi_y, phi_z]`` (rad) every position must be feasible for.
     wrench_box : Vec6
         Half-widths of the required wrench box around gravity compensation (N, N m), >= 0.
-    criterion : {"wrench_feasible", "wrench_closure"}
+    criterion : str
+        One of :data:`WRENCH_CRITERIA` or ``interference_free``, or one of each joined
+        by ``+`` (``wrench_feasible+interference_free``); see :func:`split_criterion`.
+    grid : {"cells", "nodes"}
+        Evaluate cell centres, or cell corners with the bounds included.
     """
 
     bounds: Box | None = None
     resolution: PosFloat | PosVec3 = 0.05
     orientations: Annotated[list[Vec3], Field(min_length=1)] = [(0.0, 0.0, 0.0)]
     wrench_box: NonNegVec6 = ZERO6
-    criterion: Literal["wrench_feasible", "wrench_closure"] = "wrench_feasible"
+    criterion: Annotated[str, Strict(), AfterValidator(lambda v: _criterion(v))] = \
+        "wrench_feasible"
+    grid: Literal["cells", "nodes"] = "cells"
+
+
+# --- workspace criteria (combinable with "+") --------------------------------------------------
+
+WRENCH_CRITERIA = ("wrench_feasible", "wrench_closure", "dynamic_feasible")
+"""Criteria on the wrench the cables can produce (at most one per map)."""
+OTHER_CRITERIA = ("interference_free",)
+"""Geometric criteria, combinable with one wrench criterion."""
+
+
+def split_criterion(text: str) -> tuple[str, ...]:
+    """The parts of a criterion such as ``wrench_feasible+interference_free``.
+
+    Raises
+    ------
+    ValueError
+        An unknown part, a repeated one, or two wrench criteria.
+    """
+    parts = tuple(p.strip() for p in str(text).split("+"))
+    known = WRENCH_CRITERIA + OTHER_CRITERIA
+    for p in parts:
+        if p not in known:
+            raise ValueError(f"unknown criterion {p!r}; expected one of {', '.join(known)}, "
+                             "or one wrench criterion and interference_free joined by '+'")
+    if len(set(parts)) != len(parts):
+        raise ValueError(f"criterion {text!r} names a part twice")
+    if sum(p in WRENCH_CRITERIA for p in parts) > 1:
+        raise ValueError(f"criterion {text!r} combines two of {', '.join(WRENCH_CRITERIA)}; "
+                         "choose one")
+    return parts
+
+
+def _criterion(value: str) -> str:
+    try:
+        split_criterion(value)
+    except ValueError as exc:
+        raise PydanticCustomError("criterion", "{message}", {"message": str(exc)}) from None
+    return "+".join(p.strip() for p in value.split("+"))
+
+
+# --- environment (obstacles for the interference checks) --------------------------------------
+
+
+class BoxObstacle(_Model):
+    """An axis-aligned box obstacle, world frame.
+
+    Attributes
+    ----------
+    type : "box"
+    min, max : Vec3
+        Opposite corners, m, ``min < max`` componentwise.
+    """
+
+    type: Literal["box"]
+    min: Vec3
+    max: Vec3
+
+    @model_validator(mode="after")
+    def _ordered(self) -> BoxObstacle:
+        if not all(a < b for a, b in zip(self.min, self.max, strict=True)):
+            raise PydanticCustomError(
+                "box_order", "box min {lo} must be below max {hi} in every coordinate",
+                {"lo": _fmt(self.min), "hi": _fmt(self.max)},
+            )
+        return self
+
+
+class SphereObstacle(_Model):
+    """A spherical obstacle, world frame.
+
+    Attributes
+    ----------
+    type : "sphere"
+    center : Vec3
+        m.
+    radius : float
+        m, > 0.
+    """
+
+    type: Literal["sphere"]
+    center: Vec3
+    radius: PosFloat
+
+
+Obstacle = Annotated[BoxObstacle | SphereObstacle, Field(discriminator="type")]
+
+
+class Environment(_Model):
+    """What surrounds the robot.
+
+    Attributes
+    ----------
+    obstacles : list of BoxObstacle or SphereObstacle
+        Checked against the cables by ``cdpr workspace --criterion interference_free``
+        and the preflight; drawn in the MuJoCo export.
+    """
+
+    obstacles: list[Obstacle] = []
 
 
 # --- the scenario ------------------------------------------------------------------------------
@@ -1096,6 +1206,8 @@ class Scenario(_Model):
     sensing : Sensing or None
         What the controller measures; ``None`` is ``type: state``.
     workspace : WorkspaceSpec or None
+    environment : Environment or None
+        Obstacles (for the interference checks).
     seed : int
         Seed of every random draw (disturbances, noise).
     """
@@ -1114,6 +1226,7 @@ class Scenario(_Model):
     noise: Noise | None = None
     sensing: Sensing | None = None
     workspace: WorkspaceSpec | None = None
+    environment: Environment | None = None
     seed: Annotated[Int, Field(ge=0, le=MAX_SEED)] = 0
 
     @model_validator(mode="after")

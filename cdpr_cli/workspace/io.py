@@ -5,7 +5,8 @@ Layout (every dataset has a ``units`` attribute)::
     /                        attrs: format, format_version, cdpr_version, created,
                                     scenario_name, criterion, moment_length (m),
                                     tolerance, jobs
-    axes/x, axes/y, axes/z   (nx,), (ny,), (nz,) cell centres, m; attrs lower, upper, spacing
+    axes/x, axes/y, axes/z   (nx,), (ny,), (nz,) cell centres (or nodes), m; attrs lower,
+                             upper, spacing, grid ("cells" or "nodes")
     orientations             (K, 3) rad
     wrench_set               (C, 6) corners of the required wrench set, N | N m;
                              attrs centre, half_widths
@@ -13,6 +14,11 @@ Layout (every dataset has a ``units`` attribute)::
     feasible_all             (nx, ny, nz) bool, feasible for every orientation
     margin                   (K, nx, ny, nz) float64; attrs units, moment_length, tolerance
     rank_deficient           (K, nx, ny, nz) bool
+    fails                    (K, nx, ny, nz) int8, which constraint fails (only with
+                             interference_free): 8 wrench, 1 cable-cable, 2 cable-platform,
+                             4 cable-obstacle, OR-ed; 0 feasible
+    clearance                (K, nx, ny, nz) m, smallest cable-cable distance minus the cable
+                             diameter (only with interference_free)
     scenario                 the scenario YAML as given (string)
     summary/                 attrs: feasible_volume (m^3), feasible_fraction, margin_min,
                                     margin_median, margin_max, n_points, ...;
@@ -44,6 +50,8 @@ FORMAT_VERSION = 1
 
 def margin_units(criterion: str, moment_length: float) -> str:
     """The ``units`` attribute of a margin: how the value is scaled."""
+    if criterion == "interference_free":
+        return "m (smallest cable-cable distance minus the cable diameter)"
     if criterion == "wrench_closure":
         return (f"1 (N per N of tension, tensions in [0, 1]; moment rows divided by "
                 f"L = {moment_length:.6g} m)")
@@ -123,7 +131,7 @@ def _fill(f: Any, wmap: WorkspaceMap, scenario_text: str, scenario_name: str,
     f.attrs["moment_length"] = wmap.moment_length
     f.attrs["tolerance"] = wmap.tolerance
     f.attrs["jobs"] = wmap.jobs
-    units = margin_units(wmap.criterion, wmap.moment_length)
+    units = margin_units(wmap.margin_criterion, wmap.moment_length)
     axes = f.create_group("axes")
     g = wmap.grid
     for name, values in (("x", g.x), ("y", g.y), ("z", g.z)):
@@ -132,20 +140,29 @@ def _fill(f: Any, wmap: WorkspaceMap, scenario_text: str, scenario_name: str,
     axes.attrs["upper"] = g.upper
     axes.attrs["spacing"] = g.spacing
     axes.attrs["units"] = "m"
+    axes.attrs["grid"] = g.kind
     _dataset(f, "orientations", wmap.orientations, "rad",
              convention="phi_x, phi_y, phi_z; R = Rz Ry Rx")
     _dataset(f, "wrench_set", wmap.corners(), "N, N, N, N m, N m, N m",
              centre=wmap.centre, half_widths=wmap.half_widths,
              description="corners of the required wrench set [F; M], world frame"
-             if wmap.criterion == "wrench_feasible" else
+             if wmap.margin_criterion in ("wrench_feasible", "dynamic_feasible") else
              "wrench closure: the zero wrench with tensions in [0, 1]")
     feasible = wmap.feasible
     _dataset(f, "feasible", feasible, "1", dims="orientation, x, y, z")
     _dataset(f, "feasible_all", np.all(feasible, axis=0), "1", dims="x, y, z")
     _dataset(f, "margin", wmap.margin, units, moment_length=wmap.moment_length,
              tolerance=wmap.tolerance, dims="orientation, x, y, z",
-             feasible_if=">= 0" if wmap.criterion == "wrench_feasible" else "> tolerance")
+             feasible_if="> tolerance" if wmap.margin_criterion == "wrench_closure"
+             else ">= 0")
     _dataset(f, "rank_deficient", wmap.rank_deficient, "1", dims="orientation, x, y, z")
+    if wmap.interference is not None:
+        _dataset(f, "fails", wmap.fails, "1", dims="orientation, x, y, z",
+                 bits="8 wrench criterion, 1 cable-cable, 2 cable-platform, 4 cable-obstacle")
+    if wmap.clearance is not None:
+        _dataset(f, "clearance", wmap.clearance, "m", dims="orientation, x, y, z",
+                 description="smallest cable-cable centre-line distance minus the cable "
+                             "diameter")
     ds = f.create_dataset("scenario", data=scenario_text, dtype=h5py.string_dtype("utf-8"))
     ds.attrs["units"] = "text (YAML)"
     summary = f.create_group("summary")

@@ -32,6 +32,8 @@ AXES = ("x", "y", "z")
 
 
 def _margin_label(criterion: str, length: float) -> str:
+    if criterion == "interference_free":
+        return "clearance [m]  (cable-cable distance - diameter)"
     if criterion == "wrench_closure":
         return f"closure margin [-]  (moments / L, L = {length:.3g} m)"
     return f"capacity margin [N]  (moments / L, L = {length:.3g} m)"
@@ -119,7 +121,7 @@ def slices_figure(wmap: WorkspaceMap, robot: WorkspaceRobot, axis: str = "z",
         image = ax.imshow(plane.T, origin="lower", cmap="RdBu", norm=norm, aspect="equal",
                           extent=(g.lower[u], g.upper[u], g.lower[v], g.upper[v]),
                           interpolation="nearest")
-        if wmap.criterion == "wrench_closure":
+        if wmap.margin_criterion == "wrench_closure":
             level = wmap.tolerance
         else:
             level = 0.0
@@ -137,22 +139,104 @@ def slices_figure(wmap: WorkspaceMap, robot: WorkspaceRobot, axis: str = "z",
         ax.tick_params(labelsize=8)
     if image is not None:
         cbar = fig.colorbar(image, ax=axs, shrink=0.9)
-        cbar.set_label(_margin_label(wmap.criterion, wmap.moment_length))
+        cbar.set_label(_margin_label(wmap.margin_criterion, wmap.moment_length))
     K = wmap.orientations.shape[0]
     if K > 1:
         worst = f"worst of {K} orientations"
     else:
         worst = "orientation (" + ", ".join(f"{v:.3g}" for v in wmap.orientations[0]) + ") rad"
     required = ""
-    if wmap.criterion == "wrench_feasible":
+    if wmap.margin_criterion in ("wrench_feasible", "dynamic_feasible"):
         h = wmap.half_widths
         required = ("\nrequired wrench: gravity compensation" if not np.any(h) else
                     "\nrequired wrench: gravity compensation + box of half-widths "
                     f"({h[0]:.3g}, {h[1]:.3g}, {h[2]:.3g}) N, ({h[3]:.3g}, {h[4]:.3g}, "
                     f"{h[5]:.3g}) N m")
-    fig.suptitle(f"{title + ': ' if title else ''}{wmap.criterion.replace('_', '-')} margin, "
+    fig.suptitle(f"{title + ': ' if title else ''}"
+                 f"{wmap.margin_criterion.replace('_', '-')} margin, "
                  f"{worst}; black line: feasible boundary; triangles: base points{required}",
                  fontsize=10)
+    return fig
+
+
+FAIL_CATEGORIES = (
+    ("feasible", "#c7e9c0"),
+    ("wrench criterion only", "#fdae6b"),
+    ("cable-cable", "#de2d26"),
+    ("cable-platform", "#756bb1"),
+    ("cable-obstacle", "#636363"),
+    ("several interferences", "#3182bd"),
+    ("wrench and interference", "#8c2d04"),
+)
+"""Categories of :func:`fails_figure` and their colours."""
+
+
+def fail_categories(fails: NDArray[np.int8]) -> NDArray[np.int64]:
+    """Category index (into :data:`FAIL_CATEGORIES`) of each ``fails`` code (bits: 8 wrench,
+    1 cable-cable, 2 cable-platform, 4 cable-obstacle)."""
+    f = np.asarray(fails, dtype=np.int64)
+    inter = f & 7
+    several = (inter != 0) & ((inter & (inter - 1)) != 0)
+    out = np.zeros(f.shape, dtype=np.int64)
+    out[(f & 8) != 0] = 1
+    out[inter == 1] = 2
+    out[inter == 2] = 3
+    out[inter == 4] = 4
+    out[several] = 5
+    out[((f & 8) != 0) & (inter != 0)] = 6
+    return out
+
+
+def fails_figure(wmap: WorkspaceMap, robot: WorkspaceRobot, axis: str = "z", count: int = 6,
+                 title: str = "") -> Any:
+    """Which constraint fails where, on ``count`` planes normal to ``axis`` (codes OR-ed
+    over the orientations). Needs a map with ``interference_free``."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
+
+    a = AXES.index(axis)
+    u, v = [i for i in range(3) if i != a]
+    g = wmap.grid
+    coords = (g.x, g.y, g.z)
+    cats = fail_categories(np.bitwise_or.reduce(wmap.fails, axis=0))
+    idx = _pick(cats.shape[a], count)
+    ncols = min(3, len(idx))
+    nrows = (len(idx) + ncols - 1) // ncols
+    span_u = g.upper[u] - g.lower[u]
+    span_v = g.upper[v] - g.lower[v]
+    panel_w = 3.6
+    panel_h = max(1.6, min(6.0, panel_w * span_v / span_u))
+    fig = Figure(figsize=(panel_w * ncols + 2.6, panel_h * nrows + 1.0), dpi=DPI,
+                 layout="constrained")
+    cmap = ListedColormap([c for _, c in FAIL_CATEGORIES])
+    norm = BoundaryNorm(np.arange(len(FAIL_CATEGORIES) + 1) - 0.5, cmap.N)
+    axs = fig.subplots(nrows, ncols, squeeze=False)
+    hu, hv = g.spacing[u], g.spacing[v]
+    for n, ax in enumerate(axs.flat):
+        if n >= len(idx):
+            ax.set_axis_off()
+            continue
+        k = idx[n]
+        plane = np.take(cats, k, axis=a)
+        extent = (coords[u][0] - hu / 2, coords[u][-1] + hu / 2, coords[v][0] - hv / 2,
+                  coords[v][-1] + hv / 2)
+        ax.imshow(plane.T, origin="lower", cmap=cmap, norm=norm, aspect="equal",
+                  extent=extent, interpolation="nearest")
+        ax.scatter(robot.base[:, u], robot.base[:, v], marker="^", s=36, c="k",
+                   edgecolors="w", linewidths=0.6, zorder=5, clip_on=False)
+        ax.set_title(f"{axis} = {coords[a][k]:.3g} m", fontsize=10)
+        ax.set_xlabel(f"{AXES[u]} [m]")
+        ax.set_ylabel(f"{AXES[v]} [m]")
+        ax.tick_params(labelsize=8)
+    present = sorted(set(np.unique(cats).tolist()))
+    fig.legend(handles=[Patch(color=FAIL_CATEGORIES[c][1], label=FAIL_CATEGORIES[c][0])
+                        for c in present], loc="outside right upper", fontsize=8)
+    K = wmap.orientations.shape[0]
+    worst = (f"any of {K} orientations" if K > 1 else "orientation (" +
+             ", ".join(f"{v:.3g}" for v in wmap.orientations[0]) + ") rad")
+    fig.suptitle(f"{title + ': ' if title else ''}{wmap.criterion}: which constraint fails, "
+                 f"{worst}; triangles: base points", fontsize=10)
     return fig
 
 
@@ -333,11 +417,14 @@ def write_plots(
                              out / f"slices_{axis}", formats)
     files += save_figure(region_figure(wmap, robot, frame, title=title), out / "feasible_3d",
                          formats)
+    if wmap.interference is not None:
+        files += save_figure(fails_figure(wmap, robot, "z", title=title), out / "fails_z",
+                             formats)
     if path_check is not None:
         files += save_figure(path_figure(path_check, robot, frame, title=title), out / "path",
                              formats)
     return files
 
 
-__all__ = ["path_figure", "region_figure", "save_figure", "slices_figure",
+__all__ = ["fails_figure", "path_figure", "region_figure", "save_figure", "slices_figure",
            "write_plots"]

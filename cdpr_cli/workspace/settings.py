@@ -19,6 +19,7 @@ FLAG_OF_FIELD = {
     "orientations": "--orientations",
     "wrench_box": "--wrench-box",
     "criterion": "--criterion",
+    "grid": "--grid",
 }
 
 
@@ -37,7 +38,9 @@ class WorkspaceSettings:
     wrench_box : 6-tuple of float
         Half-widths of the required wrench box, N and N m.
     criterion : str
-        ``wrench_feasible`` or ``wrench_closure``.
+        A criterion or ``+``-joined criteria (see ``WorkspaceSpec``).
+    grid : str
+        ``cells`` or ``nodes``.
     bounds_from : str
         Where the bounds came from: ``"--bounds"``, ``"workspace.bounds"`` or ``"robot.frame"``.
     """
@@ -49,6 +52,7 @@ class WorkspaceSettings:
     wrench_box: tuple[float, float, float, float, float, float]
     criterion: str
     bounds_from: str
+    grid: str = "cells"
 
 
 def _numbers(text: str, flag: str, field: str, counts: Sequence[int]) -> tuple[list[float] | None,
@@ -74,6 +78,7 @@ def parse_flags(
     orientations: str | None = None,
     wrench_box: str | None = None,
     criterion: str | None = None,
+    grid: str | None = None,
 ) -> tuple[dict[str, Any], list[Issue]]:
     """Turn flag strings into ``workspace`` section values (not yet validated).
 
@@ -127,6 +132,8 @@ def parse_flags(
             values["wrench_box"] = v
     if criterion is not None:
         values["criterion"] = criterion
+    if grid is not None:
+        values["grid"] = grid
     return values, issues
 
 
@@ -148,6 +155,7 @@ def resolve_settings(
     orientations: str | None = None,
     wrench_box: str | None = None,
     criterion: str | None = None,
+    grid: str | None = None,
 ) -> WorkspaceSettings:
     """Merge the scenario's ``workspace`` section with the flags and validate.
 
@@ -169,7 +177,7 @@ def resolve_settings(
 
     scenario = loaded.model
     values, issues = parse_flags(bounds=bounds, resolution=resolution, orientations=orientations,
-                                 wrench_box=wrench_box, criterion=criterion)
+                                 wrench_box=wrench_box, criterion=criterion, grid=grid)
     issues += _check_values(values)
     if issues:
         raise ScenarioError(issues)
@@ -202,6 +210,7 @@ def resolve_settings(
         wrench_box=tuple(float(v) for v in spec.wrench_box),  # type: ignore[arg-type]
         criterion=str(spec.criterion),
         bounds_from=origin,
+        grid=str(spec.grid),
     )
 
 
@@ -236,10 +245,15 @@ def _check_values(values: dict[str, Any]) -> list[Issue]:
         w = values["wrench_box"]
         if not finite(w) or not all(v >= 0 for v in w):
             bad("wrench_box", f"half-widths must be finite and >= 0 (N, N m), got {_fmt(w)}")
-    if "criterion" in values and values["criterion"] not in ("wrench_feasible",
-                                                             "wrench_closure"):
-        bad("criterion", f"must be wrench_feasible or wrench_closure, got "
-                         f"{values['criterion']!r}")
+    if "criterion" in values:
+        from cdpr_cli.scenario.models import split_criterion
+
+        try:
+            split_criterion(values["criterion"])
+        except ValueError as exc:
+            bad("criterion", str(exc))
+    if "grid" in values and values["grid"] not in ("cells", "nodes"):
+        bad("grid", f"must be cells or nodes, got {values['grid']!r}")
     return issues
 
 
