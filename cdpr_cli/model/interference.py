@@ -414,6 +414,9 @@ class InterferenceModel:
         Axis-aligned box obstacles: ``min`` and ``max`` corners, world, m.
     platform_check : bool
         Test cables against the platform's convex hull (default True).
+    obstacle_ids : tuple of int
+        The index in ``environment.obstacles`` of each sphere, then of each box (default
+        spheres 0..S-1, then boxes S..S+B-1); used in messages.
     """
 
     base: FloatArray
@@ -423,6 +426,7 @@ class InterferenceModel:
     spheres: FloatArray = field(default_factory=lambda: np.zeros((0, 4)))
     boxes: FloatArray = field(default_factory=lambda: np.zeros((0, 6)))
     platform_check: bool = True
+    obstacle_ids: tuple[int, ...] = ()
     skip: BoolArray = field(init=False)
     hull_normals: FloatArray = field(init=False)
     hull_offsets: FloatArray = field(init=False)
@@ -446,6 +450,11 @@ class InterferenceModel:
         object.__setattr__(self, "boxes",
                            np.ascontiguousarray(self.boxes, dtype=np.float64).reshape(-1, 6))
         object.__setattr__(self, "skip", shared_end_pairs(base, platform, pulleys))
+        n_obstacles = self.spheres.shape[0] + self.boxes.shape[0]
+        if not self.obstacle_ids:
+            object.__setattr__(self, "obstacle_ids", tuple(range(n_obstacles)))
+        elif len(self.obstacle_ids) != n_obstacles:
+            raise ValueError("obstacle_ids must name every sphere and box")
         if self.platform_check:
             n, h = platform_hull(platform)
         else:
@@ -467,12 +476,16 @@ class InterferenceModel:
         robot = scenario.robot
         spheres: list[list[float]] = []
         boxes: list[list[float]] = []
+        sphere_ids: list[int] = []
+        box_ids: list[int] = []
         env = getattr(scenario, "environment", None)
-        for ob in (env.obstacles if env is not None else ()):
+        for k, ob in enumerate(env.obstacles if env is not None else ()):
             if ob.type == "sphere":
                 spheres.append([*ob.center, ob.radius])
+                sphere_ids.append(k)
             else:
                 boxes.append([*ob.min, *ob.max])
+                box_ids.append(k)
         return cls(
             base=np.array([c.base for c in robot.cables], dtype=np.float64),
             platform=np.array([c.platform for c in robot.cables], dtype=np.float64),
@@ -480,6 +493,7 @@ class InterferenceModel:
             diameter=float(getattr(robot, "cable_diameter", 0.0)),
             spheres=np.array(spheres, dtype=np.float64).reshape(-1, 4),
             boxes=np.array(boxes, dtype=np.float64).reshape(-1, 6),
+            obstacle_ids=tuple(sphere_ids + box_ids),
         )
 
 
@@ -613,3 +627,35 @@ def describe_code(code: int) -> str:
                                     (CABLE_PLATFORM, "cable-platform"),
                                     (CABLE_OBSTACLE, "cable-obstacle")) if code & bit]
     return ", ".join(names) if names else "none"
+
+
+def collisions_at(pose: ArrayLike, model: InterferenceModel) -> list[tuple[str, int, int]]:
+    """Every failing check at one pose, for messages: ``(kind, i, j)`` with ``kind`` one of
+    ``"cable-cable"`` (cables i and j), ``"cable-platform"`` (cable i, j = -1) and
+    ``"cable-obstacle"`` (cable i, obstacle j of ``environment.obstacles``)."""
+    P = np.ascontiguousarray(pose, dtype=np.float64).reshape(6)
+    ends = cable_segments(P, model)
+    R = np.empty((3, 3))
+    rotation_into(P[3:6], R)
+    found: list[tuple[str, int, int]] = []
+    m = model.n_cables
+    for i in range(m):
+        for j in range(i + 1, m):
+            if not model.skip[i, j] and segment_distance(
+                    ends[i, :3], ends[i, 3:], ends[j, :3], ends[j, 3:]) <= model.diameter:
+                found.append(("cable-cable", i, j))
+    if model.hull_normals.shape[0]:
+        for i in range(m):
+            if _inside_hull(P, R, ends, i, model.hull_normals, model.hull_offsets):
+                found.append(("cable-platform", i, -1))
+    r = 0.5 * model.diameter
+    for i in range(m):
+        for k, sphere in enumerate(model.spheres):
+            d = segment_distance(ends[i, :3], ends[i, 3:], sphere[:3], sphere[:3])
+            if d <= sphere[3] + r:
+                found.append(("cable-obstacle", i, model.obstacle_ids[k]))
+        for k, box in enumerate(model.boxes):
+            if segment_box_distance(ends[i, :3], ends[i, 3:], box[:3], box[3:]) <= r:
+                found.append(("cable-obstacle", i,
+                              model.obstacle_ids[len(model.spheres) + k]))
+    return found

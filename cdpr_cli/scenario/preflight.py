@@ -9,7 +9,10 @@ concerns, not an error: a user may study an infeasible path on purpose.
   produce for zero tracking error (eq. 2, with the deterministic disturbances) lies
   outside what tensions within [min, max] can make (the exact capacity-margin test of
   ``cdpr workspace --path``, on every sample up to :data:`MAX_SAMPLES`, evenly thinned
-  beyond).
+  beyond);
+- the reference path making cables collide (with each other closer than
+  ``robot.cable_diameter``, with the platform, with ``environment.obstacles``), on the
+  same samples: :func:`check_interference`.
 """
 
 from __future__ import annotations
@@ -105,7 +108,45 @@ def check_path(loaded: LoadedScenario) -> list[Issue]:
     return found
 
 
+def check_interference(loaded: LoadedScenario) -> list[Issue]:
+    """The reference path's first collision: the time, the kind and the cables involved
+    (:mod:`cdpr_cli.model.interference`), and how many checked samples collide."""
+    import numpy as np
+
+    from cdpr_cli.model.interference import (
+        InterferenceModel,
+        collisions_at,
+        interference_of_poses,
+    )
+    from cdpr_cli.trajectory import Trajectory
+    from cdpr_cli.workspace.path import sample_times
+
+    sc = loaded.model
+    t = sample_times(float(sc.duration), float(sc.simulation.dt))
+    if t.size > MAX_SAMPLES:
+        t = t[np.unique(np.linspace(0, t.size - 1, MAX_SAMPLES).round().astype(int))]
+    pose, _, _ = Trajectory.from_scenario(sc).evaluate(t)
+    model = InterferenceModel.from_scenario(sc)
+    res = interference_of_poses(pose, model)
+    if res.n_colliding == 0:
+        return []
+    i = int(np.argmax(res.code != 0))
+    what = []
+    for kind, a, b in collisions_at(pose[i], model)[:3]:
+        if kind == "cable-cable":
+            what.append(f"cables {a} and {b} closer than the cable diameter "
+                        f"{model.diameter:g} m")
+        elif kind == "cable-platform":
+            what.append(f"cable {a} through the platform")
+        else:
+            what.append(f"cable {a} on obstacle {b}")
+    where = ("initial", "pose") if i == 0 else ("trajectory", _segment_at(sc, float(t[i])))
+    return [loaded.issue(where, (
+        f"the reference path makes cables collide at {res.n_colliding} of {t.size} checked "
+        f"samples, first at t = {t[i]:.4g} s: {'; '.join(what)} (cables counted from 0)"))]
+
+
 def preflight(loaded: LoadedScenario) -> list[Issue]:
     """All checks of this module, in file order."""
-    found = check_angles(loaded) + check_path(loaded)
+    found = check_angles(loaded) + check_path(loaded) + check_interference(loaded)
     return sorted(found, key=lambda i: (i.line, i.col, i.path))
