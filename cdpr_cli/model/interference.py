@@ -112,7 +112,8 @@ def segment_distance_kernel(p0: FloatArray, p1: FloatArray, q0: FloatArray,
             ex = rx + s * d1x - t * d2x
             ey = ry + s * d1y - t * d2y
             ez = rz + s * d1z - t * d2z
-            best = ex * ex + ey * ey + ez * ez
+            # the critical point of a convex function: the global minimum
+            return float(np.sqrt(max(ex * ex + ey * ey + ez * ez, 0.0)))
     # the four edges: s = 0, s = 1 (an end of p against segment q) and t = 0, t = 1
     v = _point_segment_sq(p0[0], p0[1], p0[2], q0[0], q0[1], q0[2], d2x, d2y, d2z, e)
     best = min(best, v)
@@ -285,6 +286,15 @@ def interference_one(pose: FloatArray, base: FloatArray, platform: FloatArray,
         for j in range(i + 1, m):
             if skip[i, j]:
                 continue
+            # the gap between the two bounding boxes is a lower bound of the distance
+            gap2 = 0.0
+            for a in range(3):
+                lo_i, hi_i = min(ends[i, a], ends[i, a + 3]), max(ends[i, a], ends[i, a + 3])
+                lo_j, hi_j = min(ends[j, a], ends[j, a + 3]), max(ends[j, a], ends[j, a + 3])
+                g = max(lo_i - hi_j, lo_j - hi_i, 0.0)
+                gap2 += g * g
+            if gap2 >= best * best:
+                continue
             dist = segment_distance_kernel(ends[i, 0:3], ends[i, 3:6], ends[j, 0:3],
                                            ends[j, 3:6])
             if dist < best:
@@ -309,12 +319,27 @@ def interference_one(pose: FloatArray, base: FloatArray, platform: FloatArray,
         dd = dx * dx + dy * dy + dz * dz
         for k in range(spheres.shape[0]):
             lim = spheres[k, 3] + radius
+            gap2 = 0.0
+            for a in range(3):
+                lo_, hi_ = min(ends[i, a], ends[i, a + 3]), max(ends[i, a], ends[i, a + 3])
+                g = max(lo_ - spheres[k, a], spheres[k, a] - hi_, 0.0)
+                gap2 += g * g
+            if gap2 > lim * lim:
+                continue
             if _point_segment_sq(spheres[k, 0], spheres[k, 1], spheres[k, 2], ax, ay, az,
                                  dx, dy, dz, dd) <= lim * lim:
                 hit = True
                 break
         if not hit:
             for k in range(boxes.shape[0]):
+                gap2 = 0.0
+                for a in range(3):
+                    lo_ = min(ends[i, a], ends[i, a + 3])
+                    hi_ = max(ends[i, a], ends[i, a + 3])
+                    g = max(lo_ - boxes[k, a + 3], boxes[k, a] - hi_, 0.0)
+                    gap2 += g * g
+                if gap2 > radius * radius:
+                    continue
                 if segment_box_distance_kernel(ends[i, 0:3], ends[i, 3:6], boxes[k, 0:3],
                                                boxes[k, 3:6], ts) <= radius:
                     hit = True
