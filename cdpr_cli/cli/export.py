@@ -16,9 +16,11 @@ import typer
 
 from cdpr_cli.cli.common import DEBUG_OPTION, err, output_errors, reported_errors
 
-FILE_ARGUMENT: Any = typer.Argument(..., metavar="FILE.h5", help="A results file of `cdpr run`.")
+FILE_ARGUMENT: Any = typer.Argument(..., metavar="FILE.h5",
+                                    help="A results file of `cdpr run`, or a scenario "
+                                         "(.yaml) to export as a MuJoCo model.")
 FORMAT_OPTION: Any = typer.Option("csv", "--format", "-f", metavar="FORMAT",
-                                  help="csv or json.")
+                                  help="csv or json; mjcf for a scenario.")
 OUTPUT_OPTION: Any = typer.Option(None, "--output", "-o", metavar="OUT",
                                   help="Output file (default: stdout).")
 
@@ -36,8 +38,18 @@ def command(
         cdpr export results/case1-nominal.h5 -o case1.csv
 
         cdpr export results/case1-nominal.h5 --format json -o case1.json
+
+        cdpr export scenarios/case1.yaml --format mjcf -o case1.xml
     """
     with reported_errors(debug):
+        from cdpr_cli.io.mjcf import SCENARIO_SUFFIXES, export_scenario
+
+        if file.suffix.lower() in SCENARIO_SUFFIXES:
+            text = export_scenario(file, "mjcf" if fmt == "csv" else fmt, output)
+            sys.stdout.write(text)
+            if output is not None:
+                err(f"{file}: MuJoCo model -> {output}")
+            return
         from cdpr_cli.errors import UnknownNameError
         from cdpr_cli.io.export import EXPORT_FORMATS, export
         from cdpr_cli.io.output import atomic_file, check_output
