@@ -52,6 +52,15 @@ GRID_OPTION: Any = typer.Option(
     None, "--grid", metavar="cells|nodes",
     help="Evaluate cell centres, or cell corners with the bounds included (CASPR's grids) "
          "[default: workspace.grid, else cells].")
+VELOCITY_BOX_OPTION: Any = typer.Option(
+    None, "--velocity-box", metavar="VX,VY,VZ,WX,WY,WZ",
+    help="dynamic_feasible: half-widths of the velocity box, m/s and rad/s [default: "
+         "workspace.velocity_box, else the reference path's largest |velocity|].")
+ACCELERATION_BOX_OPTION: Any = typer.Option(
+    None, "--acceleration-box", metavar="AX,AY,AZ,BX,BY,BZ",
+    help="dynamic_feasible: half-widths of the acceleration box, m/s^2 and rad/s^2 "
+         "[default: workspace.acceleration_box, else the reference path's largest "
+         "|acceleration|].")
 JOBS_OPTION: Any = typer.Option(
     1, "--jobs", "-j", help="Threads for the map; the result does not depend on it.")
 OUTPUT_OPTION: Any = typer.Option(
@@ -73,6 +82,8 @@ def command(
     wrench_box: str | None = WRENCH_BOX_OPTION,
     criterion: str | None = CRITERION_OPTION,
     grid: str | None = GRID_OPTION,
+    velocity_box: str | None = VELOCITY_BOX_OPTION,
+    acceleration_box: str | None = ACCELERATION_BOX_OPTION,
     jobs: int = JOBS_OPTION,
     output: Path | None = OUTPUT_OPTION,
     plots: Path | None = PLOTS_OPTION,
@@ -94,7 +105,8 @@ def command(
     """
     with reported_errors(debug):
         code = _run(scenario, resolution=resolution, bounds=bounds, orientations=orientations,
-                    wrench_box=wrench_box, criterion=criterion, grid=grid, jobs=jobs,
+                    wrench_box=wrench_box, criterion=criterion, grid=grid,
+                    velocity_box=velocity_box, acceleration_box=acceleration_box, jobs=jobs,
                     output=output,
                     plots=plots, check_path=path, overrides=list(set_ or ()),
                     allow_large=allow_large)
@@ -103,7 +115,8 @@ def command(
 
 def _run(scenario: Path, *, resolution: str | None, bounds: str | None,
          orientations: str | None, wrench_box: str | None, criterion: str | None,
-         grid: str | None = None, jobs: int = 1,
+         grid: str | None = None, velocity_box: str | None = None,
+         acceleration_box: str | None = None, jobs: int = 1,
          output: Path | None = None, plots: Path | None = None, check_path: bool = False,
          overrides: list[str] | None = None, allow_large: bool = False) -> int:
     from cdpr_cli.errors import Issue, ScenarioError
@@ -115,7 +128,8 @@ def _run(scenario: Path, *, resolution: str | None, bounds: str | None,
     loaded = load_scenario(scenario, overrides=overrides or [])
     settings = resolve_settings(loaded, bounds=bounds, resolution=resolution,
                                 orientations=orientations, wrench_box=wrench_box,
-                                criterion=criterion, grid=grid)
+                                criterion=criterion, grid=grid, velocity_box=velocity_box,
+                                acceleration_box=acceleration_box)
 
     import numpy as np
 
@@ -156,6 +170,15 @@ def _run(scenario: Path, *, resolution: str | None, bounds: str | None,
         from cdpr_cli.model.interference import InterferenceModel
 
         extra["interference"] = InterferenceModel.from_scenario(model)
+    boxes_from = ""
+    if "dynamic_feasible" in settings.criterion.split("+"):
+        vbox, abox = settings.velocity_box, settings.acceleration_box
+        boxes_from = "--velocity-box/--acceleration-box or the workspace section"
+        if vbox is None and abox is None:
+            vbox, abox = _path_boxes(model)
+            boxes_from = "the reference path's largest |velocity| and |acceleration|"
+        extra["velocity_box"] = vbox
+        extra["acceleration_box"] = abox
     from cdpr_cli.workspace.grid import numba_threads
 
     with numba_threads(jobs) as used:
@@ -181,7 +204,7 @@ def _run(scenario: Path, *, resolution: str | None, bounds: str | None,
         box = None if frame is None else (frame.min, frame.max)
         figures = write_plots(plots, wmap, robot, frame=box, path_check=path_check,
                               title=model.name)
-    _report(model.name, wmap, settings, written, figures, path_check)
+    _report(model.name, wmap, settings, written, figures, path_check, extra, boxes_from)
     if path_check is not None and not path_check.all_feasible:
         return EXIT_FAILED_RUN
     return EXIT_OK
@@ -215,8 +238,22 @@ def _compute_with_progress(compute_map: Any, robot: Any, grid: Any, settings: An
         notice.done()
 
 
+def _path_boxes(model: Any) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The largest |velocity| and |acceleration| per coordinate along the reference path."""
+    import numpy as np
+
+    from cdpr_cli.trajectory import Trajectory
+    from cdpr_cli.workspace.path import sample_times
+
+    t = sample_times(float(model.duration), float(model.simulation.dt))
+    _, vel, acc = Trajectory.from_scenario(model).evaluate(t)
+    return (tuple(float(v) for v in np.max(np.abs(vel), axis=0)),
+            tuple(float(v) for v in np.max(np.abs(acc), axis=0)))
+
+
 def _report(name: str, wmap: Any, settings: Any, written: Path, figures: list[Path],
-            path_check: Any) -> None:
+            path_check: Any, extra: dict[str, Any] | None = None,
+            boxes_from: str = "") -> None:
     s = wmap.summary()
     nx, ny, nz = wmap.grid.shape
     hx, hy, hz = wmap.grid.spacing
@@ -238,6 +275,13 @@ def _report(name: str, wmap: Any, settings: Any, written: Path, figures: list[Pa
         f"{s['n_rank_deficient']} rank-deficient, {s['n_boundary']} within the boundary band "
         f"+-{wmap.tolerance:.3g}",
     ]
+    if extra and "velocity_box" in extra:
+        def fmt(v: Any) -> str:
+            return "0" if v is None else ", ".join(f"{x:.4g}" for x in v)
+
+        lines.append(f"dynamic boxes (from {boxes_from}): velocity ({fmt(extra['velocity_box'])}) "
+                     f"m/s, rad/s; acceleration ({fmt(extra['acceleration_box'])}) m/s^2, "
+                     "rad/s^2; every corner checked")
     if wmap.interference is not None:
         lines.append(
             f"fails (poses): wrench criterion {s['n_wrench_fails']:,}, cable-cable "

@@ -1049,6 +1049,10 @@ class WorkspaceSpec(_Model):
         by ``+`` (``wrench_feasible+interference_free``); see :func:`split_criterion`.
     grid : {"cells", "nodes"}
         Evaluate cell centres, or cell corners with the bounds included.
+    velocity_box, acceleration_box : Vec6 or None
+        Half-widths of the boxes of ``dynamic_feasible`` (m/s, rad/s and m/s^2,
+        rad/s^2), centred on zero, >= 0. When neither is given, both are the largest
+        absolute velocity and acceleration, per coordinate, along the reference path.
     """
 
     bounds: Box | None = None
@@ -1058,6 +1062,8 @@ class WorkspaceSpec(_Model):
     criterion: Annotated[str, Strict(), AfterValidator(lambda v: _criterion(v))] = \
         "wrench_feasible"
     grid: Literal["cells", "nodes"] = "cells"
+    velocity_box: NonNegVec6 | None = None
+    acceleration_box: NonNegVec6 | None = None
 
 
 # --- workspace criteria (combinable with "+") --------------------------------------------------

@@ -205,6 +205,9 @@ class WorkspaceMap:
     interference : (K, nx, ny, nz) int8 array or None
         With ``interference_free``: the failing interference checks (bits of
         :mod:`cdpr_cli.model.interference`).
+    velocity_box, acceleration_box : (6,) arrays or None
+        With ``dynamic_feasible``: the half-widths of the boxes (m/s, rad/s; m/s^2,
+        rad/s^2).
     """
 
     grid: Grid
@@ -220,6 +223,8 @@ class WorkspaceMap:
     jobs: int = 1
     clearance: FloatArray | None = None
     interference: NDArray[np.int8] | None = None
+    velocity_box: FloatArray | None = None
+    acceleration_box: FloatArray | None = None
 
     @property
     def parts(self) -> tuple[str, ...]:
@@ -400,7 +405,9 @@ def compute_map(
     if wrench == "dynamic_feasible":
         from cdpr_cli.workspace.dynamic import DynamicBoxes
 
-        dyn = DynamicBoxes(velocity_box, acceleration_box)
+        dyn = DynamicBoxes(None if velocity_box is None else np.asarray(velocity_box, float),
+                           None if acceleration_box is None
+                           else np.asarray(acceleration_box, float))
     if wrench is not None:
         # load (or compile) the kernel before the clock starts
         capacity_margin(np.zeros((1, 6)), robot, centre, h, settle=False)
@@ -454,4 +461,6 @@ def compute_map(
         jobs=used,
         clearance=None if clearance is None else clearance.reshape(shape),
         interference=None if codes is None else codes.reshape(shape),
+        velocity_box=None if dyn is None else dyn.plan_inputs()[0],
+        acceleration_box=None if dyn is None else dyn.plan_inputs()[1],
     )

@@ -4,7 +4,8 @@ Layout (every dataset has a ``units`` attribute)::
 
     /                        attrs: format, format_version, cdpr_version, created,
                                     scenario_name, criterion, moment_length (m),
-                                    tolerance, jobs
+                                    tolerance, jobs; with dynamic_feasible also
+                                    velocity_box, acceleration_box
     axes/x, axes/y, axes/z   (nx,), (ny,), (nz,) cell centres (or nodes), m; attrs lower,
                              upper, spacing, grid ("cells" or "nodes")
     orientations             (K, 3) rad
@@ -131,6 +132,11 @@ def _fill(f: Any, wmap: WorkspaceMap, scenario_text: str, scenario_name: str,
     f.attrs["moment_length"] = wmap.moment_length
     f.attrs["tolerance"] = wmap.tolerance
     f.attrs["jobs"] = wmap.jobs
+    if wmap.velocity_box is not None and wmap.acceleration_box is not None:
+        f.attrs["velocity_box"] = wmap.velocity_box
+        f.attrs["acceleration_box"] = wmap.acceleration_box
+        f.attrs["velocity_box_units"] = "m/s, rad/s (half-widths, centred on zero)"
+        f.attrs["acceleration_box_units"] = "m/s^2, rad/s^2 (half-widths, centred on zero)"
     units = margin_units(wmap.margin_criterion, wmap.moment_length)
     axes = f.create_group("axes")
     g = wmap.grid

@@ -20,6 +20,8 @@ FLAG_OF_FIELD = {
     "wrench_box": "--wrench-box",
     "criterion": "--criterion",
     "grid": "--grid",
+    "velocity_box": "--velocity-box",
+    "acceleration_box": "--acceleration-box",
 }
 
 
@@ -41,6 +43,8 @@ class WorkspaceSettings:
         A criterion or ``+``-joined criteria (see ``WorkspaceSpec``).
     grid : str
         ``cells`` or ``nodes``.
+    velocity_box, acceleration_box : 6-tuples of float or None
+        Boxes of ``dynamic_feasible`` (m/s, rad/s; m/s^2, rad/s^2).
     bounds_from : str
         Where the bounds came from: ``"--bounds"``, ``"workspace.bounds"`` or ``"robot.frame"``.
     """
@@ -53,6 +57,8 @@ class WorkspaceSettings:
     criterion: str
     bounds_from: str
     grid: str = "cells"
+    velocity_box: tuple[float, ...] | None = None
+    acceleration_box: tuple[float, ...] | None = None
 
 
 def _numbers(text: str, flag: str, field: str, counts: Sequence[int]) -> tuple[list[float] | None,
@@ -79,6 +85,8 @@ def parse_flags(
     wrench_box: str | None = None,
     criterion: str | None = None,
     grid: str | None = None,
+    velocity_box: str | None = None,
+    acceleration_box: str | None = None,
 ) -> tuple[dict[str, Any], list[Issue]]:
     """Turn flag strings into ``workspace`` section values (not yet validated).
 
@@ -134,6 +142,16 @@ def parse_flags(
         values["criterion"] = criterion
     if grid is not None:
         values["grid"] = grid
+    for key, flag, text, units in (
+            ("velocity_box", "--velocity-box", velocity_box, "vx,vy,vz in m/s, wx,wy,wz in rad/s"),
+            ("acceleration_box", "--acceleration-box", acceleration_box,
+             "ax,ay,az in m/s^2, alphax,alphay,alphaz in rad/s^2")):
+        if text is not None:
+            v, issue = _numbers(text, flag, key, (6,))
+            if issue:
+                issues.append(Issue(issue.file, 0, 0, issue.path, issue.message + f" ({units})"))
+            elif v is not None:
+                values[key] = v
     return values, issues
 
 
@@ -156,6 +174,8 @@ def resolve_settings(
     wrench_box: str | None = None,
     criterion: str | None = None,
     grid: str | None = None,
+    velocity_box: str | None = None,
+    acceleration_box: str | None = None,
 ) -> WorkspaceSettings:
     """Merge the scenario's ``workspace`` section with the flags and validate.
 
@@ -177,7 +197,8 @@ def resolve_settings(
 
     scenario = loaded.model
     values, issues = parse_flags(bounds=bounds, resolution=resolution, orientations=orientations,
-                                 wrench_box=wrench_box, criterion=criterion, grid=grid)
+                                 wrench_box=wrench_box, criterion=criterion, grid=grid,
+                                 velocity_box=velocity_box, acceleration_box=acceleration_box)
     issues += _check_values(values)
     if issues:
         raise ScenarioError(issues)
@@ -211,6 +232,8 @@ def resolve_settings(
         criterion=str(spec.criterion),
         bounds_from=origin,
         grid=str(spec.grid),
+        velocity_box=None if spec.velocity_box is None else tuple(spec.velocity_box),
+        acceleration_box=None if spec.acceleration_box is None else tuple(spec.acceleration_box),
     )
 
 
@@ -252,6 +275,11 @@ def _check_values(values: dict[str, Any]) -> list[Issue]:
             split_criterion(values["criterion"])
         except ValueError as exc:
             bad("criterion", str(exc))
+    for key in ("velocity_box", "acceleration_box"):
+        if key in values:
+            w = values[key]
+            if not finite(w) or not all(v >= 0 for v in w):
+                bad(key, f"half-widths must be finite and >= 0, got {_fmt(w)}")
     if "grid" in values and values["grid"] not in ("cells", "nodes"):
         bad("grid", f"must be cells or nodes, got {values['grid']!r}")
     return issues

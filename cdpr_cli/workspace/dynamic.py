@@ -1,0 +1,123 @@
+"""Dynamic-feasible workspace (``cdpr workspace --criterion dynamic_feasible``).
+
+A pose is *dynamic-feasible* when, for every corner ``(v, a)`` of a velocity box
+``[-dv, dv]`` (m/s, rad/s) and an acceleration box ``[-da, da]`` (m/s^2, rad/s^2), the
+inverse-dynamics wrench
+
+    ``U = A a + Q(v) v - P``        (inertial, Coriolis/gyroscopic and gravity terms)
+
+of :mod:`cdpr_cli.model.dynamics` (through :func:`cdpr_cli.workspace.path.required_wrenches`,
+the wrench of ``cdpr workspace --path``; with the centre of mass off the origin, the
+pose-dependent terms of ``com_required_wrenches``), plus the ``wrench_box``, can be
+produced with the tensions within their bounds. The map's value is the smallest
+capacity margin (N, moments divided by L) over the corners.
+
+Conventions are the simulator's: ``v[3:6]`` and ``a[3:6]`` are the Euler-angle rates
+and their derivatives, taken as the angular velocity and acceleration as in the
+paper's model, and ``A``, ``Q`` use the inertia as given.
+
+Exactness. For a fixed velocity, ``U`` is affine in the acceleration, so the required
+set is the convex hull of its corner images, and the available wrench set is convex:
+all acceleration corners feasible means every acceleration in the box is. The velocity
+enters through the quadratic gyroscopic term ``omega x (T omega)`` (and ``omega x (omega
+x r)`` with an offset centre of mass), so only the velocity box's corners are checked,
+as the criterion says; interior velocities are not covered in general. The
+translational velocity does not enter ``U`` at all.
+
+Fewer corners, same verdict. The capacity-margin kernel takes a box of half-widths
+around a centre, so terms that map the acceleration box onto a box are folded into
+it rather than enumerated: with the centre of mass at the origin, ``m a[:3]`` (forces)
+always, and ``T a[3:6]`` when T is diagonal. The remaining corners are enumerated:
+angular velocity corners (up to 8) times angular acceleration corners (up to 8), or
+all acceleration corners (up to 64) with an offset centre of mass.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cdpr_cli.workspace.margin import MarginResult, capacity_margin
+from cdpr_cli.workspace.oracle import box_corners
+from cdpr_cli.workspace.robot import WorkspaceRobot
+
+FloatArray = NDArray[np.float64]
+
+
+def _half(values: ArrayLike | None, name: str) -> FloatArray:
+    if values is None:
+        return np.zeros(6)
+    arr = np.asarray(values, dtype=np.float64).reshape(-1)
+    if arr.shape != (6,) or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ValueError(f"{name} must be 6 finite half-widths >= 0, got {values!r}")
+    return arr
+
+
+@dataclass(frozen=True)
+class DynamicBoxes:
+    """Velocity and acceleration boxes, centred on zero.
+
+    Attributes
+    ----------
+    velocity : (6,) array
+        Half-widths, m/s and rad/s.
+    acceleration : (6,) array
+        Half-widths, m/s^2 and rad/s^2.
+    """
+
+    velocity: FloatArray | None = None
+    acceleration: FloatArray | None = None
+    _v: FloatArray = field(init=False, repr=False)
+    _a: FloatArray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_v", _half(self.velocity, "velocity box"))
+        object.__setattr__(self, "_a", _half(self.acceleration, "acceleration box"))
+
+    def plan_inputs(self) -> tuple[FloatArray, FloatArray]:
+        """The velocity and acceleration half-widths (6,), (6,) as given (zeros if None)."""
+        return self._v.copy(), self._a.copy()
+
+    def plan(self, robot: WorkspaceRobot, half_widths: ArrayLike | None = None
+             ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Velocity corners (Cv, 6), acceleration corners (Ca, 6) to enumerate, and the
+        half-widths (6,) of the required box (the wrench box plus what folds into it)."""
+        h = np.zeros(6) if half_widths is None else np.abs(np.asarray(half_widths, float))
+        v_half = np.zeros(6)
+        v_half[3:] = self._v[3:]  # translational velocity does not enter U
+        a_half = self._a.copy()
+        box = h.copy()
+        if not robot.com_offset:
+            box[:3] += robot.mass * a_half[:3]
+            a_half[:3] = 0.0
+            T = robot.inertia
+            if not np.any(T - np.diag(np.diag(T))):
+                box[3:] += np.diag(T) * a_half[3:]
+                a_half[3:] = 0.0
+        return box_corners(np.zeros(6), v_half), box_corners(np.zeros(6), a_half), box
+
+    def n_corners(self, robot: WorkspaceRobot) -> int:
+        """Capacity-margin evaluations per pose."""
+        v, a, _ = self.plan(robot)
+        return int(v.shape[0] * a.shape[0])
+
+    def margin(self, poses: ArrayLike, robot: WorkspaceRobot,
+               half_widths: ArrayLike | None = None) -> MarginResult:
+        """Smallest capacity margin (N, scaled) over the corners, per pose (N, 6)."""
+        from cdpr_cli.workspace.path import required_wrenches
+
+        P = np.ascontiguousarray(np.asarray(poses, dtype=np.float64).reshape(-1, 6))
+        n = P.shape[0]
+        v_corners, a_corners, box = self.plan(robot, half_widths)
+        margin = np.full(n, np.inf)
+        rank = np.zeros(n, dtype=np.bool_)
+        for v in v_corners:
+            for a in a_corners:
+                U = required_wrenches(robot, np.broadcast_to(v, (n, 6)),
+                                      np.broadcast_to(a, (n, 6)), pose=P)
+                res = capacity_margin(P, robot, U, box)
+                margin = np.minimum(margin, res.margin)
+                rank |= res.rank_deficient
+        return MarginResult(margin, rank, robot.moment_length)
