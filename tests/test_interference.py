@@ -348,3 +348,20 @@ def test_bad_input_is_a_located_error(text: str, message: str) -> None:
     with pytest.raises(ScenarioError) as info:
         load_scenario(IPANEMA2, overrides=[text])
     assert message in str(info.value)
+
+
+def test_preflight_is_opt_in_and_case1_cables_cross() -> None:
+    """Without a diameter or obstacles the preflight stays silent; the check itself finds
+    that case 1's cables 1 and 2 cross exactly at its initial pose (x = 1 m)."""
+    from cdpr_cli.scenario.preflight import check_interference
+
+    case1 = load_scenario(ROOT / "scenarios" / "case1.yaml")
+    assert check_interference(case1) == []
+    model = InterferenceModel.from_scenario(case1.model)
+    pose = np.array(case1.model.initial.pose)
+    ends = cable_segments(pose, model)
+    assert brute_segment_distance(ends[1, :3], ends[1, 3:], ends[2, :3], ends[2, 3:]) < 1e-9
+    assert ("cable-cable", 1, 2) in collisions_at(pose, model)
+    warned = check_interference(load_scenario(ROOT / "scenarios" / "case1.yaml",
+                                              overrides=["robot.cable_diameter=0.001"]))
+    assert len(warned) == 1 and "cables 1 and 2" in warned[0].message

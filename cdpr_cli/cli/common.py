@@ -299,9 +299,10 @@ class CompileNotice:
         self.t0 = None
 
 
-PREFLIGHT_KERNELS = ("margin.margin_one",)
+PREFLIGHT_KERNELS = ("margin.margin_one", "interference._interference_of_poses")
 """Kernels of the preflight path check (the workspace's capacity margin; about 20 s cold,
-23 s measured on the shared 2-core development machine)."""
+23 s measured on the shared 2-core development machine) and of its interference check
+(7 s cold, measured on the same machine)."""
 
 
 def warn_preflight(loaded: Any) -> list[Any]:

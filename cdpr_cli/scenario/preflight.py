@@ -12,7 +12,7 @@ concerns, not an error: a user may study an infeasible path on purpose.
   beyond);
 - the reference path making cables collide (with each other closer than
   ``robot.cable_diameter``, with the platform, with ``environment.obstacles``), on the
-  same samples: :func:`check_interference`.
+  same samples, when the scenario sets a diameter or obstacles: :func:`check_interference`.
 """
 
 from __future__ import annotations
@@ -110,7 +110,13 @@ def check_path(loaded: LoadedScenario) -> list[Issue]:
 
 def check_interference(loaded: LoadedScenario) -> list[Issue]:
     """The reference path's first collision: the time, the kind and the cables involved
-    (:mod:`cdpr_cli.model.interference`), and how many checked samples collide."""
+    (:mod:`cdpr_cli.model.interference`), and how many checked samples collide.
+
+    Runs only when the scenario asks for it, with ``robot.cable_diameter > 0`` or
+    ``environment.obstacles``: with the default diameter 0, cables that cross exactly
+    would be reported, and the paper's case 1 layout has two cables crossing whenever
+    the platform is at x = 1 m, as it is on most of its path.
+    """
     import numpy as np
 
     from cdpr_cli.model.interference import (
@@ -122,6 +128,9 @@ def check_interference(loaded: LoadedScenario) -> list[Issue]:
     from cdpr_cli.workspace.path import sample_times
 
     sc = loaded.model
+    env = sc.environment
+    if not (sc.robot.cable_diameter > 0 or (env is not None and env.obstacles)):
+        return []
     t = sample_times(float(sc.duration), float(sc.simulation.dt))
     if t.size > MAX_SAMPLES:
         t = t[np.unique(np.linspace(0, t.size - 1, MAX_SAMPLES).round().astype(int))]

@@ -26,10 +26,15 @@ translational velocity does not enter ``U`` at all.
 
 Fewer corners, same verdict. The capacity-margin kernel takes a box of half-widths
 around a centre, so terms that map the acceleration box onto a box are folded into
-it rather than enumerated: with the centre of mass at the origin, ``m a[:3]`` (forces)
-always, and ``T a[3:6]`` when T is diagonal. The remaining corners are enumerated:
-angular velocity corners (up to 8) times angular acceleration corners (up to 8), or
-all acceleration corners (up to 64) with an offset centre of mass.
+it rather than enumerated: ``m a[:3]`` (forces) always, and ``T a[3:6]`` when T is
+diagonal and the centre of mass is at the origin. The remaining corners are
+enumerated: angular velocity corners (up to 8) times angular acceleration corners (up
+to 8). With the centre of mass off the origin, ``m a[:3]`` also has a moment about the
+origin, so the wrenches are taken about the centre of mass instead (the robot's
+platform points and poses shifted to it, moments ``M_O - r x F``): a linear change of
+wrench coordinates, which leaves the verdict unchanged but gives the margin's moments
+about the centre of mass. With a ``wrench_box`` and an offset centre of mass every
+acceleration corner is enumerated (up to 64 x 8).
 """
 
 from __future__ import annotations
@@ -89,11 +94,11 @@ class DynamicBoxes:
         v_half[3:] = self._v[3:]  # translational velocity does not enter U
         a_half = self._a.copy()
         box = h.copy()
-        if not robot.com_offset:
+        if not robot.com_offset or not np.any(h):  # about the centre of mass if offset
             box[:3] += robot.mass * a_half[:3]
             a_half[:3] = 0.0
             T = robot.inertia
-            if not np.any(T - np.diag(np.diag(T))):
+            if not robot.com_offset and not np.any(T - np.diag(np.diag(T))):
                 box[3:] += np.diag(T) * a_half[3:]
                 a_half[3:] = 0.0
         return box_corners(np.zeros(6), v_half), box_corners(np.zeros(6), a_half), box
@@ -111,13 +116,39 @@ class DynamicBoxes:
         P = np.ascontiguousarray(np.asarray(poses, dtype=np.float64).reshape(-1, 6))
         n = P.shape[0]
         v_corners, a_corners, box = self.plan(robot, half_widths)
+        h = np.zeros(6) if half_widths is None else np.asarray(half_widths, float)
+        about_com = robot.com_offset and not np.any(h)
+        kernel_robot, kernel_poses, arm = robot, P, np.zeros((n, 3))
+        if about_com:
+            kernel_robot, kernel_poses, arm = _about_com(robot, P)
         margin = np.full(n, np.inf)
         rank = np.zeros(n, dtype=np.bool_)
         for v in v_corners:
             for a in a_corners:
                 U = required_wrenches(robot, np.broadcast_to(v, (n, 6)),
                                       np.broadcast_to(a, (n, 6)), pose=P)
-                res = capacity_margin(P, robot, U, box)
+                if about_com:
+                    U = U.copy()
+                    U[:, 3:] -= np.cross(arm, U[:, :3])  # M_G = M_O - r x F
+                res = capacity_margin(kernel_poses, kernel_robot, U, box)
                 margin = np.minimum(margin, res.margin)
                 rank |= res.rank_deficient
         return MarginResult(margin, rank, robot.moment_length)
+
+
+def _about_com(robot: WorkspaceRobot, poses: FloatArray
+               ) -> tuple[WorkspaceRobot, FloatArray, FloatArray]:
+    """The robot with its platform frame moved to the centre of mass, the poses of that
+    frame, and the world arm ``r = R c`` (N, 3) of each pose."""
+    from cdpr_cli.model.geometry import rotation_matrix
+
+    angles, inverse = np.unique(poses[:, 3:6], axis=0, return_inverse=True)
+    arms = np.array([rotation_matrix(a) @ robot.com for a in angles]).reshape(-1, 3)
+    arm = arms[np.asarray(inverse).reshape(-1)]
+    shifted = WorkspaceRobot(
+        base=robot.base, platform=robot.platform - robot.com, tension_min=robot.tension_min,
+        tension_max=robot.tension_max, mass=robot.mass, inertia=robot.inertia,
+        gravity=robot.gravity, moment_length=robot.moment_length, pulleys=robot.pulleys)
+    moved = poses.copy()
+    moved[:, :3] += arm
+    return shifted, np.ascontiguousarray(moved), np.ascontiguousarray(arm)
