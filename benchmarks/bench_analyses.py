@@ -22,7 +22,8 @@ load average, library versions). Sections:
   (SciPy HiGHS, ``max s : W tau = 0, s <= tau <= 1``; closure iff s > 1e-9).
 - dynamic: ``compute_map(criterion="dynamic_feasible")`` on the IPAnema 2 grid at 0.2 m
   with velocity box 0.5 m/s, 0.5 rad/s and acceleration box 1 m/s^2, 1 rad/s^2
-  (2^6 x 2^6 = 4,096 corners), 1 thread.
+  (the angular 2^3 x 2^3 = 64 corners that matter, IPAnema 2 having an offset centre
+  of mass), 1 thread, 3 repeats.
 """
 
 from __future__ import annotations
@@ -202,7 +203,7 @@ def main() -> None:
                      "pass" if r["lp_disagreements"] == 0 else "FAIL"))
     if args.only in (None, "dynamic"):
         try:
-            r = report["dynamic"] = bench_dynamic(repeats)
+            r = report["dynamic"] = bench_dynamic(min(repeats, 3))
         except ImportError as exc:  # pragma: no cover - before the dynamic workspace exists
             print(f"dynamic: skipped ({exc})")
         else:

@@ -146,7 +146,15 @@ def slices_figure(wmap: WorkspaceMap, robot: WorkspaceRobot, axis: str = "z",
     else:
         worst = "orientation (" + ", ".join(f"{v:.3g}" for v in wmap.orientations[0]) + ") rad"
     required = ""
-    if wmap.margin_criterion in ("wrench_feasible", "dynamic_feasible"):
+    if wmap.margin_criterion == "dynamic_feasible" and wmap.velocity_box is not None \
+            and wmap.acceleration_box is not None:
+        def fmt(v: Any) -> str:
+            return ", ".join(f"{x:.3g}" for x in v)
+
+        required = (f"\nrequired wrench: inverse dynamics at every corner of the velocity box "
+                    f"({fmt(wmap.velocity_box)}) and the acceleration box "
+                    f"({fmt(wmap.acceleration_box)})")
+    elif wmap.margin_criterion == "wrench_feasible":
         h = wmap.half_widths
         required = ("\nrequired wrench: gravity compensation" if not np.any(h) else
                     "\nrequired wrench: gravity compensation + box of half-widths "
