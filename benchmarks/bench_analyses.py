@@ -208,7 +208,7 @@ def main() -> None:
             print(f"dynamic: skipped ({exc})")
         else:
             t = r["time"]
-            rows.append((f"dynamic_feasible, {r['points']:,} points x 4,096 corners, 1 thread",
+            rows.append((f"dynamic_feasible, {r['points']:,} points x 64 corners, 1 thread",
                          "-", f"{t['median_s']:.3g} s ({t['items_per_s']:,.0f} points/s); "
                          f"{r['dynamic_feasible_points']:,} feasible vs "
                          f"{r['static_feasible_points']:,} static", "info"))
