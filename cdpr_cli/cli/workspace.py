@@ -179,6 +179,23 @@ def _run(scenario: Path, *, resolution: str | None, bounds: str | None,
             boxes_from = "the reference path's largest |velocity| and |acceleration|"
         extra["velocity_box"] = vbox
         extra["acceleration_box"] = abox
+        from cdpr_cli.workspace.dynamic import DynamicBoxes
+
+        corners = DynamicBoxes(None if vbox is None else np.asarray(vbox, float),
+                               None if abox is None else np.asarray(abox, float)
+                               ).n_corners(robot)
+        if corners > 1:  # one capacity margin per corner: corners x the time, same memory
+            from cdpr_cli.sim.budget import MAX_MAP_SECONDS, ResourceLimitError, estimate_map
+
+            seconds = estimate_map(model.robot.n_cables, n_poses * corners).seconds
+            if seconds > MAX_MAP_SECONDS and not allow_large:
+                raise ResourceLimitError("workspace map", [
+                    f"{n_poses:,} poses x {corners} corners of the velocity and acceleration "
+                    f"boxes would take about {seconds:.3g} s, more than "
+                    f"{MAX_MAP_SECONDS:.0f} s; use a coarser resolution"])
+            if seconds > WARN_MAP_SECONDS:
+                print(f"note: {n_poses:,} poses x {corners} corners: about {seconds:.3g} s "
+                      "single-threaded", file=sys.stderr)
     from cdpr_cli.workspace.grid import numba_threads
 
     with numba_threads(jobs) as used:

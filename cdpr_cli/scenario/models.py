@@ -500,7 +500,8 @@ class Robot(_Model):
         Cable diameter d, m, >= 0, used by the interference checks
         (:mod:`cdpr_cli.model.interference`): two cables collide when their centre lines
         are at most d apart. Default 0: only touching or crossing cables count (no
-        diameter is known for most robots; 6 mm Dyneema is IPAnema's and CoGiRo's).
+        diameter is known for most robots; cdpyr lists 6 mm Dyneema, Liros D-Pro SK78,
+        for IPAnema 3 and CoGiRo).
     """
 
     frame: Annotated[Box | None, BeforeValidator(_frame_box)] = None
