@@ -42,13 +42,10 @@ def command(
         cdpr export scenarios/case1.yaml --format mjcf -o case1.xml
     """
     with reported_errors(debug):
-        from cdpr_cli.io.mjcf import SCENARIO_SUFFIXES, export_scenario
+        from cdpr_cli.io.mjcf import SCENARIO_SUFFIXES
 
         if file.suffix.lower() in SCENARIO_SUFFIXES:
-            text = export_scenario(file, "mjcf" if fmt == "csv" else fmt, output)
-            sys.stdout.write(text)
-            if output is not None:
-                err(f"{file}: MuJoCo model -> {output}")
+            _export_scenario(file, "mjcf" if fmt == "csv" else fmt, output)
             return
         from cdpr_cli.errors import UnknownNameError
         from cdpr_cli.io.export import EXPORT_FORMATS, export
@@ -70,3 +67,21 @@ def command(
         with output_errors(output), atomic_file(output, [file]) as fh:
             export(run, fmt, fh)  # type: ignore[arg-type]
         err(f"{run.label}: {run.n_samples} samples -> {output}")
+
+
+def _export_scenario(file: Path, fmt: str, output: Path | None) -> None:
+    """A scenario as a MuJoCo model (:mod:`cdpr_cli.io.mjcf`), to ``output`` or stdout."""
+    from cdpr_cli.errors import UnknownNameError
+    from cdpr_cli.io.mjcf import scenario_mjcf
+    from cdpr_cli.io.output import atomic_file
+    from cdpr_cli.scenario.loader import load_scenario
+
+    if fmt != "mjcf":
+        raise UnknownNameError("scenario export format", fmt, ("mjcf",))
+    text = scenario_mjcf(load_scenario(file).model)
+    if output is None:
+        sys.stdout.write(text)
+        return
+    with output_errors(output), atomic_file(output, [file]) as fh:
+        fh.write(text)
+    err(f"{file}: MuJoCo model -> {output}")

@@ -84,8 +84,7 @@ def _exit_points(scenario: Any) -> FloatArray | None:
 def scenario_mjcf(scenario: Any) -> str:
     """The MJCF text of a validated :class:`cdpr_cli.scenario.models.Scenario`."""
     from cdpr_cli.model.geometry import cable_lengths_pulley
-    from cdpr_cli.model.interference import platform_hull
-    from cdpr_cli.sim.runner import pulley_array
+    from cdpr_cli.model.interference import InterferenceModel, platform_hull
 
     robot = scenario.robot
     m = robot.n_cables
@@ -159,7 +158,8 @@ def scenario_mjcf(scenario: Any) -> str:
     w("    </body>")
     w("  </worldbody>")
     elastic = robot.cable_model.type == "elastic"
-    lengths = cable_lengths_pulley(pose, base, platform, pulley_array(scenario))
+    lengths = cable_lengths_pulley(pose, base, platform,
+                                   InterferenceModel.from_scenario(scenario).pulleys)
     w("  <tendon>")
     for i, cable in enumerate(robot.cables):
         start = f"exit_{i}" if exits is not None and cable.pulley is not None else f"anchor_{i}"
@@ -208,31 +208,3 @@ def pose_of_qpos(qpos: Any, reference: Any = (0.0, 0.0, 0.0)) -> FloatArray:
 
 SCENARIO_SUFFIXES = (".yaml", ".yml")
 """Inputs of ``cdpr export`` that are scenarios (exported as MJCF), not results files."""
-
-
-def export_scenario(path: Any, fmt: str, output: Any, overrides: Any = ()) -> str:
-    """``cdpr export SCENARIO.yaml --format mjcf [-o OUT.xml]``: write (or return) the MJCF.
-
-    Returns the text when ``output`` is None (for stdout), else ``""`` after writing
-    ``output`` atomically.
-
-    Raises
-    ------
-    cdpr_cli.errors.UnknownNameError
-        ``fmt`` is not ``mjcf`` (a scenario exports only to MJCF).
-    cdpr_cli.errors.ScenarioError
-        The scenario is invalid (located issues).
-    """
-    from cdpr_cli.errors import UnknownNameError
-    from cdpr_cli.io.output import atomic_file
-    from cdpr_cli.scenario.loader import load_scenario
-
-    if fmt != "mjcf":
-        raise UnknownNameError("scenario export format", fmt, ("mjcf",))
-    loaded = load_scenario(path, overrides=list(overrides))
-    text = scenario_mjcf(loaded.model)
-    if output is None:
-        return text
-    with atomic_file(output, [path]) as fh:
-        fh.write(text)
-    return ""

@@ -496,9 +496,18 @@ class InterferenceModel:
     def from_scenario(cls, scenario: Any) -> InterferenceModel:
         """From a validated :class:`cdpr_cli.scenario.models.Scenario`: its cables, pulleys,
         ``robot.cable_diameter`` and ``environment.obstacles``."""
-        from cdpr_cli.sim.runner import pulley_array
+        from cdpr_cli.model.geometry import no_pulleys, pulley_table
 
         robot = scenario.robot
+        cables = robot.cables
+        if all(c.pulley is None for c in cables):
+            pulleys = no_pulleys()
+        else:  # the table of cdpr_cli.sim.runner.pulley_array, built here to keep the layers
+            pulleys = pulley_table(
+                [0.0 if c.pulley is None else c.pulley.radius for c in cables],
+                [(0.0, 0.0, 1.0) if c.pulley is None else c.pulley.axis for c in cables],
+                [c.base if c.pulley is None or c.pulley.point is None else c.pulley.point
+                 for c in cables])
         spheres: list[list[float]] = []
         boxes: list[list[float]] = []
         sphere_ids: list[int] = []
@@ -514,7 +523,7 @@ class InterferenceModel:
         return cls(
             base=np.array([c.base for c in robot.cables], dtype=np.float64),
             platform=np.array([c.platform for c in robot.cables], dtype=np.float64),
-            pulleys=pulley_array(scenario),
+            pulleys=pulleys,
             diameter=float(getattr(robot, "cable_diameter", 0.0)),
             spheres=np.array(spheres, dtype=np.float64).reshape(-1, 4),
             boxes=np.array(boxes, dtype=np.float64).reshape(-1, 6),
