@@ -31,7 +31,7 @@ def command(
     output: Path | None = OUTPUT_OPTION,
     debug: bool = DEBUG_OPTION,
 ) -> None:
-    """Export the time series of a results file to CSV or JSON.
+    """Export the time series of a results file to CSV or JSON, or a scenario to MuJoCo.
 
     Examples:
 
