@@ -16,10 +16,12 @@ import typer
 
 from cdpr_cli.cli.common import DEBUG_OPTION, err, output_errors, reported_errors
 
-FILE_ARGUMENT: Any = typer.Argument(..., metavar="FILE.h5", help="A results file of `cdpr run`.")
+FILE_ARGUMENT: Any = typer.Argument(..., metavar="FILE",
+                                    help="A results file of `cdpr run` (.h5), or a scenario "
+                                         "(.yaml) to export as a MuJoCo model.")
 FORMAT_OPTION: Any = typer.Option(None, "--format", "-f", metavar="FORMAT",
                                   help="csv or json (default: from the -o suffix, csv on "
-                                       "stdout).")
+                                       "stdout); mjcf (the default) for a scenario.")
 OUTPUT_OPTION: Any = typer.Option(None, "--output", "-o", metavar="OUT",
                                   help="Output file (default: stdout).")
 
@@ -30,7 +32,7 @@ def command(
     output: Path | None = OUTPUT_OPTION,
     debug: bool = DEBUG_OPTION,
 ) -> None:
-    """Export the time series of a results file to CSV or JSON.
+    """Export the time series of a results file to CSV or JSON, or a scenario to MuJoCo.
 
     The format follows the output's suffix (.csv, .json); another suffix is an error
     unless --format names the format.
@@ -40,8 +42,15 @@ def command(
         cdpr export results/case1-nominal.h5 -o results/case1.csv
 
         cdpr export results/case1-nominal.h5 --format json -o results/case1.json
+
+        cdpr export scenarios/case1.yaml -o results/case1.xml
     """
     with reported_errors(debug):
+        from cdpr_cli.io.mjcf import SCENARIO_SUFFIXES
+
+        if file.suffix.lower() in SCENARIO_SUFFIXES:
+            _export_scenario(file, fmt or "mjcf", output)
+            return
         from cdpr_cli.errors import UnknownNameError
         from cdpr_cli.io.export import EXPORT_FORMATS, export
         from cdpr_cli.io.output import atomic_file, check_output
@@ -88,3 +97,21 @@ def _format_of(output: Path | None, fmt: str | None, formats: tuple[str, ...]) -
     if suffix in formats and suffix != fmt:
         raise CdprError(f"{output}: --format {fmt} but the suffix says {suffix}; drop one")
     return fmt
+
+
+def _export_scenario(file: Path, fmt: str, output: Path | None) -> None:
+    """A scenario as a MuJoCo model (:mod:`cdpr_cli.io.mjcf`), to ``output`` or stdout."""
+    from cdpr_cli.errors import UnknownNameError
+    from cdpr_cli.io.mjcf import scenario_mjcf
+    from cdpr_cli.io.output import atomic_file
+    from cdpr_cli.scenario.loader import load_scenario
+
+    if fmt != "mjcf":
+        raise UnknownNameError("scenario export format", fmt, ("mjcf",))
+    text = scenario_mjcf(load_scenario(file).model)
+    if output is None:
+        sys.stdout.write(text)
+        return
+    with output_errors(output), atomic_file(output, [file]) as fh:
+        fh.write(text)
+    err(f"{file}: MuJoCo model -> {output}")

@@ -35,6 +35,7 @@ from cdpr_cli.scenario.control import (
     PluginController,
     SmcController,
 )
+from cdpr_cli.scenario.environment import BoxObstacle, Environment, SphereObstacle
 from cdpr_cli.scenario.fields import (
     MAX_SAMPLES,
     MAX_SEED,
@@ -85,12 +86,14 @@ __all__ = [
     "SEMANTIC_ERROR",
     "AllocatorConfig",
     "Box",
+    "BoxObstacle",
     "Cable",
     "CircleSegment",
     "ConstantDisturbance",
     "Controller",
     "CtcController",
     "Disturbance",
+    "Environment",
     "HoldSegment",
     "Initial",
     "LineSegment",
@@ -108,6 +111,7 @@ __all__ = [
     "Simulation",
     "SineDisturbance",
     "SmcController",
+    "SphereObstacle",
     "StepDisturbance",
     "Tension",
     "Vec3",
@@ -139,14 +143,64 @@ class WorkspaceSpec(_Model):
         Orientations ``[phi_x, phi_y, phi_z]`` (rad) every position must be feasible for.
     wrench_box : Vec6
         Half-widths of the required wrench box around gravity compensation (N, N m), >= 0.
-    criterion : {"wrench_feasible", "wrench_closure"}
+    criterion : str
+        One of :data:`WRENCH_CRITERIA` or ``interference_free``, or one of each joined
+        by ``+`` (``wrench_feasible+interference_free``); see :func:`split_criterion`.
+    grid : {"cells", "nodes"}
+        Evaluate cell centres, or cell corners with the bounds included.
+    velocity_box, acceleration_box : Vec6 or None
+        Half-widths of the boxes of ``dynamic_feasible`` (m/s, rad/s and m/s^2,
+        rad/s^2), centred on zero, >= 0. When neither is given, both are the largest
+        absolute velocity and acceleration, per coordinate, along the reference path.
     """
 
     bounds: Box | None = None
     resolution: PosFloat | PosVec3 = 0.05
     orientations: Annotated[list[Vec3], Field(min_length=1)] = [(0.0, 0.0, 0.0)]  # noqa: RUF012
     wrench_box: NonNegVec6 = ZERO6
-    criterion: Literal["wrench_feasible", "wrench_closure"] = "wrench_feasible"
+    criterion: Annotated[str, Strict(), AfterValidator(lambda v: _criterion(v))] = \
+        "wrench_feasible"
+    grid: Literal["cells", "nodes"] = "cells"
+    velocity_box: NonNegVec6 | None = None
+    acceleration_box: NonNegVec6 | None = None
+
+
+# --- workspace criteria (combinable with "+") --------------------------------------------------
+
+WRENCH_CRITERIA = ("wrench_feasible", "wrench_closure", "dynamic_feasible")
+"""Criteria on the wrench the cables can produce (at most one per map)."""
+OTHER_CRITERIA = ("interference_free",)
+"""Geometric criteria, combinable with one wrench criterion."""
+
+
+def split_criterion(text: str) -> tuple[str, ...]:
+    """The parts of a criterion such as ``wrench_feasible+interference_free``.
+
+    Raises
+    ------
+    ValueError
+        An unknown part, a repeated one, or two wrench criteria.
+    """
+    parts = tuple(p.strip() for p in str(text).split("+"))
+    known = WRENCH_CRITERIA + OTHER_CRITERIA
+    for p in parts:
+        if p not in known:
+            raise ValueError(f"unknown criterion {p!r}; expected one of {', '.join(known)}, "
+                             "or one wrench criterion and interference_free joined by '+'")
+    if len(set(parts)) != len(parts):
+        raise ValueError(f"criterion {text!r} names a part twice")
+    if sum(p in WRENCH_CRITERIA for p in parts) > 1:
+        raise ValueError(f"criterion {text!r} combines two of {', '.join(WRENCH_CRITERIA)}; "
+                         "choose one")
+    return parts
+
+
+def _criterion(value: str) -> str:
+    try:
+        split_criterion(value)
+    except ValueError as exc:
+        raise PydanticCustomError("criterion", "{message}", {"message": str(exc)}) from None
+    return "+".join(p.strip() for p in value.split("+"))
 
 
 # --- the scenario ------------------------------------------------------------------------------
@@ -197,6 +251,8 @@ class Scenario(_Model):
     sensing : Sensing or None
         What the controller measures; ``None`` is ``type: state``.
     workspace : WorkspaceSpec or None
+    environment : Environment or None
+        Obstacles (for the interference checks).
     seed : int
         Seed of every random draw (disturbances, noise).
     """
@@ -215,6 +271,7 @@ class Scenario(_Model):
     noise: Noise | None = None
     sensing: Sensing | None = None
     workspace: WorkspaceSpec | None = None
+    environment: Environment | None = None
     seed: Annotated[Int, Field(ge=0, le=MAX_SEED)] = 0
 
     @model_validator(mode="after")
@@ -412,7 +469,8 @@ def model_classes() -> list[type[BaseModel]]:
     import sys
 
     found: list[type[BaseModel]] = []
-    for part in ("fields", "robot", "motion", "control", "simulation", "models"):
+    for part in ("fields", "robot", "motion", "control", "simulation", "environment",
+                 "models"):
         module = sys.modules[f"cdpr_cli.scenario.{part}"]
         found += [obj for obj in vars(module).values() if isinstance(obj, type)
                   and issubclass(obj, BaseModel) and obj.__module__ == module.__name__]

@@ -390,6 +390,12 @@ class Robot(_Model):
         Default ideal cables.
     winches : Winches or None
         Required with elastic cables, refused with ideal ones.
+    cable_diameter : float
+        Cable diameter d, m, >= 0, used by the interference checks
+        (:mod:`cdpr_cli.model.interference`): two cables collide when their centre lines
+        are at most d apart. Default 0: only touching or crossing cables count (no
+        diameter is known for most robots; cdpyr lists 6 mm Dyneema, Liros D-Pro SK78,
+        for IPAnema 3 and CoGiRo).
     """
 
     frame: Annotated[Box | None, BeforeValidator(_frame_box)] = None
@@ -398,6 +404,7 @@ class Robot(_Model):
     tension: Tension
     cable_model: CableModel = CableModel()
     winches: Winches | None = None
+    cable_diameter: NonNegFloat = 0.0
 
     @field_validator("cables")
     @classmethod
