@@ -6,11 +6,24 @@ Only typer and the standard library are imported here, so ``cdpr --version`` and
 
 from __future__ import annotations
 
-import typer
-import typer.core
+import signal
+import sys
 
-from cdpr_cli import __version__
-from cdpr_cli.cli import (
+
+def _stop_while_loading(signum: int, frame: object) -> None:
+    """SIGTERM before a command installs its own handling: stop at once, exit 130 (the
+    command had computed and written nothing yet)."""
+    sys.exit(130)
+
+
+# first thing: a signal that arrives while the command is still loading ends it cleanly
+signal.signal(signal.SIGTERM, _stop_while_loading)
+
+import typer  # noqa: E402
+import typer.core  # noqa: E402
+
+from cdpr_cli import __version__  # noqa: E402
+from cdpr_cli.cli import (  # noqa: E402
     animate,
     compare,
     env,
