@@ -18,7 +18,7 @@ Usage::
 3. Baselines in the same run: ``nullspace`` (the closed form that improved_closed_form and
    puncture start from) and ``scipy.optimize.lsq_linear(method="bvls")`` on a subset.
 
-Speed goals (issue 11): compiled improved_closed_form and puncture <= 3 us median,
+Speed goals: compiled improved_closed_form and puncture <= 3 us median,
 polygon <= 4 us, for 8 cables on one core. Timings are wall-clock on a possibly shared
 machine; the load average is recorded.
 """

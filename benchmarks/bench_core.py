@@ -1,4 +1,4 @@
-"""Core performance benchmark of issue 5: every target next to its baseline, one run.
+"""Core performance benchmark: every target next to its baseline, one run.
 
 Usage::
 
@@ -654,7 +654,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, default=None, help="write every number here")
     args = ap.parse_args(argv)
 
-    report: dict[str, Any] = {"benchmark": "core (issue 5)", "quick": args.quick,
+    report: dict[str, Any] = {"benchmark": "core", "quick": args.quick,
                               "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
                               "machine": machine()}
     rows: list[Row] = []

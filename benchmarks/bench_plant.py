@@ -1,4 +1,4 @@
-"""Plant-model speed (issue 9): control steps/s of case 1 per plant model, baseline in the run.
+"""Plant-model speed: control steps/s of case 1 per plant model, baseline in the run.
 
 Usage::
 

@@ -1,4 +1,4 @@
-"""Sensing benchmark of issue 10: FK per solve and the closed loop with encoders, each next to
+"""Sensing benchmark: FK per solve and the closed loop with encoders, each next to
 its baseline in the same run.
 
 Usage::

@@ -1,4 +1,4 @@
-"""Sweep benchmark of issue 13: a Monte Carlo of case 2 with ``store: metrics``.
+"""Sweep benchmark: a Monte Carlo of case 2 with ``store: metrics``.
 
 Usage::
 
