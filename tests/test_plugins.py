@@ -66,7 +66,8 @@ def test_example_plugins_run_in_the_loop_like_their_built_in_twins(site: Path,
         assert f.attrs["controller"] == "example_pd"
         np.testing.assert_allclose(f["control/wrench"][()], g["control/wrench"][()],
                                    rtol=1e-12, atol=1e-9)
-    r = _cdpr(site, "compare", "case1", "--allocators", "bvls,example_nullspace", *SHORT,
+    r = _cdpr(site, "compare", str(ROOT / "scenarios" / "case1.yaml"), "--allocators",
+              "bvls,example_nullspace", *SHORT,
               "-o", "rep", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert "/example_nullspace" in r.stdout

@@ -190,7 +190,7 @@ def check_runnable(cases: Sequence[Case], models: Sequence[Any]) -> None:
         Naming the first cases refused (at most 3) and why.
     """
     from cdpr_cli.budget import estimate_run, run_limits
-    from cdpr_cli.sim.runner import build_setup
+    from cdpr_cli.sim.runner import build_setup_of
 
     refused: list[str] = []
     count = 0
@@ -198,7 +198,7 @@ def check_runnable(cases: Sequence[Case], models: Sequence[Any]) -> None:
         reasons = run_limits(estimate_run(model))
         if not reasons:
             try:
-                build_setup(model)
+                build_setup_of(model)
             except ScenarioError as exc:
                 reasons = [f"{i.path}: {i.message}" for i in exc.issues]
         if reasons:
