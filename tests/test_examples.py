@@ -22,9 +22,9 @@ EXAMPLES = ROOT / "examples"
 NOTEBOOKS = sorted(p.name for p in EXAMPLES.glob("*.ipynb"))
 
 
-def test_there_are_three_examples() -> None:
+def test_there_are_four_examples() -> None:
     assert NOTEBOOKS == ["bvls-vs-nullspace-push.ipynb", "payload-sweep.ipynb",
-                         "workspace-caspr.ipynb"]
+                         "plugin-allocator.ipynb", "workspace-caspr.ipynb"]
 
 
 @pytest.mark.parametrize("name", NOTEBOOKS)
