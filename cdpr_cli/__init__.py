@@ -74,7 +74,7 @@ _os.environ.setdefault("NUMBA_CACHE_DIR", _kernel_cache_dir())
 
 
 def kernels_cached(*stems: str) -> bool:
-    """Whether numba's cache holds the kernels ``stems`` (e.g. ``"loop.run_chunk"``).
+    """Whether numba's cache holds the kernels ``stems`` (e.g. ``"margin.margin_one"``).
 
     A kernel is cached once its index file ``<module>.<function>-<line>.py311.nbi``
     exists under ``NUMBA_CACHE_DIR``; a cached kernel loads in about a second, an

@@ -37,7 +37,7 @@ class Binding:
     """The kernels of one configuration, as ``"module:attribute"`` references.
 
     ``allocate_user`` / ``control_user`` name a plugin's function, or are empty for
-    built-ins (the kernels then receive :data:`cdpr_cli.registry.NO_USER`). With only
+    built-ins (the kernels then receive 0). With only
     ``allocate`` set, the module has the batch allocator only.
     """
 

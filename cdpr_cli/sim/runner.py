@@ -353,7 +353,7 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
 def _python_chunk(setup: Setup, k0: int, n: int, total: int, X: FloatArray, V: FloatArray,
                   noise: Any, out: Chunk, scr: Any, qp: Any, budget_ns: int, compiled: Any
                   ) -> tuple[int, int, bool]:
-    """The loop of :func:`~cdpr_cli.sim.loop.run_chunk` around a Python-level allocator.
+    """The loop of :func:`~cdpr_cli.sim.loop.chunk_loop` around a Python-level allocator.
 
     Returns ``(samples written, divergence code, interrupted)``: a KeyboardInterrupt
     ends the chunk after the last whole sample, so nothing computed is lost.
