@@ -106,13 +106,12 @@ def source(binding: Binding) -> str:
     if binding.closed_loop:
         text += (_import("CONTROL_USER", binding.control_user) if binding.control_user
                  else "CONTROL_USER = 0\n")
-        # the per-step kernels are inlined into this configuration's loop (a call with
-        # their tuples of arrays costs more than the step); the allocator stays a call,
-        # compiled once and shared by every configuration that uses it
+        # each kernel is a call, compiled once and shared by every configuration that uses
+        # it (inlining them measured no faster and made a new configuration compile 40 %
+        # longer)
         for alias, ref in (("CONTROL", binding.control), ("SENSE", binding.sense),
                            ("STEP", binding.step), ("RECORD", binding.record)):
-            text += _import(f"_{alias}", ref)
-            text += f"{alias} = numba.njit(inline=\"always\")(_{alias}.py_func)\n"
+            text += _import(alias, ref)
         text += LOOP
     return text + BATCH
 
