@@ -62,6 +62,7 @@ def test_rate_limit_needs_dt(robot: dict) -> None:
         allocate_batch("bvls", W, U, LO, HI, max_rate=100.0)
 
 
+@pytest.mark.slow
 def test_rate_limit_in_the_closed_loop(case2_path) -> None:  # type: ignore[no-untyped-def]
     """case 2 (steps and noise in the disturbance) with a 500 N/s winch limit: every
     requested step within rate dt, and the status records the steps the rate decided."""

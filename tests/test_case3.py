@@ -25,6 +25,7 @@ def test_reference_path_is_wrench_feasible() -> None:
 
 @pytest.mark.parametrize("overrides", [[], ["seed=1"], ["simulation.model=rigid_body"]],
                          ids=["seed0", "seed1", "rigid_body"])
+@pytest.mark.slow
 def test_bvls_within_bounds_nullspace_clipped(overrides: list[str]) -> None:
     """Bounds (measured, seed 0): BVLS 0 requests out of bounds, 0 missed wrenches,
     rotation ME 4.4e-5 rad; null space 1932 clipped samples, rotation ME 0.23 rad. We

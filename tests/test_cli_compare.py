@@ -221,6 +221,7 @@ def test_bad_scenario_inputs(tmp_path: Path) -> None:
     assert missing.exit_code == 2 and "no such file" in missing.stderr  # type: ignore[attr-defined]
 
 
+@pytest.mark.slow
 def test_all_allocators(tmp_path: Path) -> None:
     """``--allocators all`` runs every registered method that works with the robot."""
     from cdpr_cli.allocation.registry import allocator_names
@@ -286,6 +287,7 @@ def test_cli_modules_import_no_numeric_stack() -> None:
     assert proc.stdout.strip() == "[]", proc.stderr
 
 
+@pytest.mark.slow
 def test_many_cables_aggregate_the_tension_figure(tmp_path: Path) -> None:
     """40 cables: one tension axis per run, not 40 (the figure stays a page high)."""
     import numpy as np

@@ -76,6 +76,7 @@ def test_results_file_reference_is_up_to_date() -> None:
         "docs/results-file.md is stale: regenerate it with `python -m cdpr_cli.docs`")
 
 
+@pytest.mark.slow
 def test_every_dataset_and_attribute_a_run_writes_is_documented(tmp_path: Path) -> None:
     """Runs as users make them (elastic cables with encoders, and one that diverges):
     every dataset and root attribute in their files has a row in docs/results-file.md."""

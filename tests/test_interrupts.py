@@ -17,6 +17,7 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+import pytest
 
 from cdpr_cli.io.reader import read_results
 
@@ -50,6 +51,7 @@ def _interrupt_once(k: int, delay: float, workdir: Path) -> tuple[int, Path, str
     return proc.returncode, out, stderr
 
 
+@pytest.mark.slow
 def test_sigint_at_random_moments_never_breaks_a_file(tmp_path: Path) -> None:
     delays = np.random.default_rng(8).uniform(0.0, 1.5, N_SIGNALS)
     with ThreadPoolExecutor(max_workers=2) as pool:

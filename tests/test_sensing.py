@@ -120,6 +120,7 @@ def test_relative_offsets_noise_and_seeds(case1_path: Path) -> None:
     assert abs(noise.std() / 2e-5 - 1.0) < 0.05 and abs(noise.mean()) < 1e-6
 
 
+@pytest.mark.slow
 def test_results_file_has_the_sensing_datasets(case1_path: Path, tmp_path: Path) -> None:
     loaded = load_scenario(case1_path, ["simulation.duration=0.2",
                                         "sensing={type: encoders, delay: 1}",
