@@ -329,17 +329,21 @@ TICK_S = 10.0
 """Seconds between the lines that say a compile is still going."""
 
 
-PREFLIGHT_KERNELS = ("margin.margin_one", "interference._interference_of_poses")
+PREFLIGHT_KERNELS = ("margin.margin_one",)
 """Kernels of the preflight path check (the workspace's capacity margin; about 20 s cold,
-23 s measured on the shared 2-core development machine) and of its interference check
-(7 s cold, measured on the same machine)."""
+23 s measured on the shared 2-core development machine)."""
+INTERFERENCE_KERNELS = ("interference._interference_of_poses",)
+"""Kernels of the preflight's interference check, compiled only for scenarios that ask for
+it (7 s cold, measured on the same machine)."""
 
 
 def warn_preflight(loaded: Any) -> list[Any]:
     """Print the preflight warnings of a loaded scenario on stderr; return them."""
-    from cdpr_cli.workspace.preflight import preflight
+    from cdpr_cli.workspace.preflight import checks_interference, preflight
 
-    notice = CompileNotice(PREFLIGHT_KERNELS, "the path-check kernels", "the path check")
+    stems = PREFLIGHT_KERNELS + (INTERFERENCE_KERNELS if checks_interference(loaded.model)
+                                 else ())
+    notice = CompileNotice(stems, "the path-check kernels", "the path check")
     notice.start()
     try:
         found = preflight(loaded)

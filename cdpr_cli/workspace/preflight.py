@@ -168,6 +168,14 @@ def check_path(loaded: LoadedScenario) -> list[Issue]:
     return found
 
 
+def checks_interference(scenario: Any) -> bool:
+    """Whether the preflight checks ``scenario``'s path for interference: only when it sets
+    ``robot.cable_diameter > 0`` or ``environment.obstacles`` (see
+    :func:`check_interference`)."""
+    env = scenario.environment
+    return bool(scenario.robot.cable_diameter > 0 or (env is not None and env.obstacles))
+
+
 def check_interference(loaded: LoadedScenario) -> list[Issue]:
     """The reference path's first collision: the time, the kind and the cables involved
     (:mod:`cdpr_cli.model.interference`), and how many checked samples collide.
@@ -188,8 +196,7 @@ def check_interference(loaded: LoadedScenario) -> list[Issue]:
     from cdpr_cli.workspace.path import sample_times
 
     sc = loaded.model
-    env = sc.environment
-    if not (sc.robot.cable_diameter > 0 or (env is not None and env.obstacles)):
+    if not checks_interference(sc):
         return []
     t = sample_times(float(sc.duration), float(sc.simulation.dt))
     if t.size > MAX_SAMPLES:
