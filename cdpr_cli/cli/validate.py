@@ -73,6 +73,7 @@ def command(
         for file in files:
             try:
                 loaded = load_scenario(file, overrides)
+                check_before_loop(loaded, setup=preflight)
             except ScenarioError as exc:
                 all_good = False
                 if debug:
@@ -89,20 +90,6 @@ def command(
                 err(f"{file}: {internal_error_message(exc)}")
                 continue
             sc = loaded.model
-            try:
-                check_before_loop(loaded, setup=preflight)
-            except ScenarioError as exc:
-                all_good = False
-                for issue in exc.issues:
-                    err(str(issue))
-                continue
-            except Exception as exc:
-                if debug:
-                    raise
-                all_good = False
-                internal = True
-                err(f"{file}: {internal_error_message(exc)}")
-                continue
             print(f"{file}: ok ({sc.name}, {sc.robot.n_cables} cables, {sc.duration:g} s)",
                   flush=True)
             if not preflight:

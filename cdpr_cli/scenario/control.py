@@ -35,14 +35,19 @@ from cdpr_cli.scenario.fields import (
 # --- controller, allocator, simulation ---------------------------------------------------------
 
 
+def _registered(get: Any, code: str, name: str) -> str:
+    """``name`` if the registry getter ``get`` knows it, else a located validation error."""
+    try:
+        get(name)
+    except UnknownNameError as exc:
+        raise PydanticCustomError(code, "{msg}", {"msg": str(exc)}) from None
+    return name
+
+
 def _plant_model(name: str) -> str:
     from cdpr_cli.plant.registry import get_plant
 
-    try:
-        get_plant(name)
-    except UnknownNameError as exc:
-        raise PydanticCustomError("unknown_model", "{msg}", {"msg": str(exc)}) from None
-    return name
+    return _registered(get_plant, "unknown_model", name)
 
 
 class ModelError(_Model):
@@ -166,11 +171,7 @@ class NoController(_Model):
 def _plugin_controller(name: str) -> str:
     from cdpr_cli.controllers.registry import get_controller
 
-    try:
-        get_controller(name)
-    except UnknownNameError as exc:
-        raise PydanticCustomError("unknown_controller", "{msg}", {"msg": str(exc)}) from None
-    return name
+    return _registered(get_controller, "unknown_controller", name)
 
 
 class PluginController(_Model):
