@@ -23,7 +23,7 @@ from cdpr_cli.errors import ScenarioError
 from cdpr_cli.model.geometry import cable_lengths, wrench_matrix
 from cdpr_cli.model.robot import robot_arrays
 from cdpr_cli.plant.base import Plant
-from cdpr_cli.plant.elastic import CASCADED, Cables, _cable_forces, make_work
+from cdpr_cli.plant.elastic import CASCADED, Cables, cable_forces_into, drive_of, make_work
 from cdpr_cli.plant.registry import ELASTIC, PAPER
 from cdpr_cli.scenario.loader import load_scenario
 
@@ -58,8 +58,11 @@ def _drum_acc(plant: Plant, cab: Cables, pose: np.ndarray, theta: np.ndarray,
               thetad: np.ndarray, tau_d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     m = theta.shape[0]
     tau, acc = np.zeros(m), np.zeros(m)
-    _cable_forces(plant, cab, pose, np.zeros(3), np.zeros(3), theta, thetad, tau_d,
-                  make_work(m), tau, acc)
+    W = wrench_matrix(pose, plant.base, plant.platform)
+    L = cable_lengths(pose, plant.base, plant.platform)
+    c = cab
+    cable_forces_into(W, L, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, np.concatenate([theta, thetad]), 0,
+                      m, tau_d, c.EA, c.damping, c.rest0, drive_of(c), tau, acc, 0)
     return tau, acc
 
 

@@ -117,6 +117,33 @@ class Cables(NamedTuple):
     zeta: float = 0.0  # damping ratio of the cascaded loop
 
 
+class Drive(NamedTuple):
+    """The scalar winch parameters of :class:`Cables` (SI, at the drum): a tuple without
+    arrays, which numba binds to an argument at no reference-counting cost."""
+
+    radius: float
+    inertia: float
+    viscous: float
+    coulomb: float
+    coulomb_eps: float
+    torque_max: float
+    speed_max: float
+    kp: float
+    kd: float
+    locked: bool
+    loop: int
+    bandwidth: float
+    zeta: float
+
+
+@numba.njit(cache=True, inline="always")
+def drive_of(cab: Cables) -> Drive:
+    """The winch parameters of ``cab``."""
+    return Drive(cab.radius, cab.inertia, cab.viscous, cab.coulomb, cab.coulomb_eps,
+                 cab.torque_max, cab.speed_max, cab.kp, cab.kd, cab.locked, cab.loop,
+                 cab.bandwidth, cab.zeta)
+
+
 def ideal_cables(m: int) -> Cables:
     """Kernel parameters of ideal (inextensible) cables: only lengths are recorded."""
     z = np.zeros(m)
@@ -156,9 +183,11 @@ def fastest_mode(cab: Cables, mass: float) -> float:
 
 
 @numba.njit(cache=True, inline="always")
-def cascaded_torque(cab: Cables, r: float, EA: float, L0: float, tau: float, tau_d: float,
-                    Ld: float, L0d: float) -> float:
-    """Motor torque (N m, positive reels in) of the cascaded tension loop of one winch.
+def cascaded_torque(inertia: float, w: float, zeta: float, r: float, EA: float, L0: float,
+                    tau: float, tau_d: float, Ld: float, L0d: float) -> float:
+    """Motor torque (N m, positive reels in) of the cascaded tension loop of one winch of
+    drum ``inertia`` (kg m^2) and radius ``r`` (m), bandwidth ``w`` (rad/s) and damping
+    ratio ``zeta``.
 
     Outer loop: the drum speed reference pays out the cable's length rate plus a
     correction of the tension error, ``theta_dot_ref = (L_dot + K_t (tau - tau_d) / k) / r``;
@@ -177,80 +206,49 @@ def cascaded_torque(cab: Cables, r: float, EA: float, L0: float, tau: float, tau
     ks = EA / L0
     k = ks + tau / L0 if tau > 0.0 else ks
     rate = ks * Ld - k * L0d
-    w = cab.bandwidth
-    return r * tau - cab.inertia * (2.0 * cab.zeta * w * rate + w * w * (tau - tau_d)) / (r * k)
+    return r * tau - inertia * (2.0 * zeta * w * rate + w * w * (tau - tau_d)) / (r * k)
 
 
 @numba.njit(cache=True, inline="always")
-def _cable_forces(plant: Plant, cab: Cables, pose: FloatArray, v: FloatArray,
-                  omega: FloatArray, theta: FloatArray, thetad: FloatArray,
-                  tau_d: FloatArray, wk: ElasticWork, tau: FloatArray,
-                  acc: FloatArray) -> None:
-    """Tensions ``tau`` (N) and drum accelerations ``acc`` (rad/s^2); leaves W in ``wk.W``."""
-    W, R, L = wk.W, wk.R, wk.length
-    wrench_matrix_into(pose, plant.base, plant.platform, W, R)
-    cable_lengths_into(pose, plant.base, plant.platform, L, R)
-    EA, c, rest0 = cab.EA, cab.damping, cab.rest0
-    r = cab.radius
+def cable_forces_into(W: FloatArray, L: FloatArray, v0: float, v1: float, v2: float,
+                      o0: float, o1: float, o2: float, s: FloatArray, i_theta: int,
+                      i_rate: int, tau_d: FloatArray, EA: FloatArray, c: FloatArray,
+                      rest0: FloatArray, dr: Drive, tau: FloatArray, acc: FloatArray,
+                      i_acc: int) -> None:
+    """Tensions ``tau`` (N) and drum accelerations ``acc[i_acc:]`` (rad/s^2) of the cables of
+    wrench matrix ``W`` and lengths ``L`` (m), platform velocity ``v`` (m/s) and angular
+    velocity ``o`` (rad/s, world); drum angles (rad) and rates (rad/s) are
+    ``s[i_theta:]`` and ``s[i_rate:]``; ``dr`` the drive. No tuple of arrays: this runs at
+    every RK4 stage, and numba increfs every array of a tuple bound to an argument."""
+    r, inertia, torque_max, speed_max = dr.radius, dr.inertia, dr.torque_max, dr.speed_max
     for i in range(L.shape[0]):
         # L_dot = -w_i . [v; omega]: W's columns are minus the length gradients
-        Ld = -(W[0, i] * v[0] + W[1, i] * v[1] + W[2, i] * v[2]
-               + W[3, i] * omega[0] + W[4, i] * omega[1] + W[5, i] * omega[2])
-        L0 = rest0[i] + r * theta[i]
-        L0d = r * thetad[i]
+        Ld = -(W[0, i] * v0 + W[1, i] * v1 + W[2, i] * v2
+               + W[3, i] * o0 + W[4, i] * o1 + W[5, i] * o2)
+        thetad = s[i_rate + i]
+        L0 = rest0[i] + r * s[i_theta + i]
+        L0d = r * thetad
         k = EA[i] / L0
         spring = k * (L[i] - L0)
         t = spring + c[i] / L0 * (Ld - L0d)
         tau[i] = t if t > 0.0 else 0.0
-        if cab.locked:
-            acc[i] = 0.0
+        if dr.locked:
+            acc[i_acc + i] = 0.0
             continue
         # the rate term acts on the speed mismatch also when slack: it keeps the drum
         # following the cable instead of spinning freely and paying out slack
         rate = k * (Ld - L0d)
-        if cab.loop == CASCADED:
-            T = cascaded_torque(cab, r, EA[i], L0, tau[i], tau_d[i], Ld, L0d)
+        if dr.loop == CASCADED:
+            T = cascaded_torque(inertia, dr.bandwidth, dr.zeta, r, EA[i], L0, tau[i], tau_d[i],
+                                Ld, L0d)
         else:
-            T = r * (tau_d[i] + cab.kp * (tau_d[i] - tau[i]) - cab.kd * rate)
-        T = min(max(T, -cab.torque_max), cab.torque_max)
-        a = (r * tau[i] - T - cab.viscous * thetad[i]
-             - cab.coulomb * np.tanh(thetad[i] / cab.coulomb_eps)) / cab.inertia
-        if (thetad[i] >= cab.speed_max and a > 0.0) or (thetad[i] <= -cab.speed_max
-                                                          and a < 0.0):
+            T = r * (tau_d[i] + dr.kp * (tau_d[i] - tau[i]) - dr.kd * rate)
+        T = min(max(T, -torque_max), torque_max)
+        a = (r * tau[i] - T - dr.viscous * thetad
+             - dr.coulomb * np.tanh(thetad / dr.coulomb_eps)) / inertia
+        if (thetad >= speed_max and a > 0.0) or (thetad <= -speed_max and a < 0.0):
             a = 0.0
-        acc[i] = a
-
-
-@numba.njit(cache=True, inline="always")
-def _elastic_rhs(plant: Plant, cab: Cables, z: FloatArray, tau_d: FloatArray,
-                 H: FloatArray, wk: ElasticWork, dz: FloatArray) -> None:
-    m = tau_d.shape[0]
-    pose, omega, tau, R = wk.pose, wk.omega, wk.tau, wk.R
-    rigid = plant.model == RIGID_BODY
-    if rigid:
-        pose_of_state_into(z, R, pose)
-        v = z[7:10]
-        for a in range(3):
-            omega[a] = z[10 + a]
-    else:
-        for a in range(6):
-            pose[a] = z[a]
-        v = z[6:9]
-        angular_velocity_into(z[3:6], z[9:12], omega)
-    theta, thetad = z[NP:NP + m], z[NP + m:NP + 2 * m]
-    _cable_forces(plant, cab, pose, v, omega, theta, thetad, tau_d, wk, tau,
-                  dz[NP + m:NP + 2 * m])
-    for i in range(m):
-        dz[NP + i] = thetad[i]
-    if rigid:
-        rhs_given_w(plant.mass, plant.gravity, plant.inertia, plant.inertia_inv, z, tau, H,
-                    wk.W, R, wk.f, dz)
-    else:
-        for a in range(6):
-            dz[a] = z[6 + a]
-        acceleration_into(plant.mass, plant.inertia, plant.inertia_inv, plant.gravity, wk.W,
-                          tau, H, z[6:12], wk.f, dz[6:12])
-        dz[12] = 0.0
+        acc[i_acc + i] = a
 
 
 @numba.njit(cache=True, inline="always")
@@ -258,10 +256,16 @@ def elastic_step(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau_d:
                  H: FloatArray, dt: float, substeps: int, wk: ElasticWork) -> None:
     """Advance platform (``X``, ``V``) and winches (``wk.winch``) by ``dt`` (s) in
     ``substeps`` RK4 steps; desired tensions ``tau_d`` (N) and ``H`` held."""
+    # tuple fields are read once and the stages run in this body (see plant.base.rk4_step)
+    mass, inertia, inertia_inv, gravity = plant.mass, plant.inertia, plant.inertia_inv, \
+        plant.gravity
+    base, platform = plant.base, plant.platform
+    rigid = plant.model == RIGID_BODY
+    EA, damping, rest0, dr = cab.EA, cab.damping, cab.rest0, drive_of(cab)
+    W, R, f, pose, L, omega, tau = wk.W, wk.R, wk.f, wk.pose, wk.length, wk.omega, wk.tau
+    z, zs, k, winch = wk.z, wk.zs, wk.kz, wk.winch
     m = tau_d.shape[0]
     n = NP + 2 * m
-    z, zs, k, winch = wk.z, wk.zs, wk.kz, wk.winch
-    rigid = plant.model == RIGID_BODY
     if rigid:
         state_from_pose_into(X, V, z)
     else:
@@ -273,11 +277,39 @@ def elastic_step(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau_d:
         z[NP + i] = winch[i]
     h = dt / substeps
     for _ in range(substeps):
-        _elastic_rhs(plant, cab, z, tau_d, H, wk, k[0])
-        for stage, c in ((1, 0.5), (2, 0.5), (3, 1.0)):
-            for a in range(n):
-                zs[a] = z[a] + c * h * k[stage - 1, a]
-            _elastic_rhs(plant, cab, zs, tau_d, H, wk, k[stage])
+        for stage in range(4):
+            if stage == 0:
+                for a in range(n):
+                    zs[a] = z[a]
+            else:
+                c = 1.0 if stage == 3 else 0.5
+                for a in range(n):
+                    zs[a] = z[a] + c * h * k[stage - 1, a]
+            dz = k[stage]
+            if rigid:
+                pose_of_state_into(zs, R, pose)
+                v0, v1, v2 = zs[7], zs[8], zs[9]
+                for a in range(3):
+                    omega[a] = zs[10 + a]
+            else:
+                for a in range(6):
+                    pose[a] = zs[a]
+                v0, v1, v2 = zs[6], zs[7], zs[8]
+                angular_velocity_into(zs[3:6], zs[9:12], omega)
+            wrench_matrix_into(pose, base, platform, W, R)
+            cable_lengths_into(pose, base, platform, L, R)
+            cable_forces_into(W, L, v0, v1, v2, omega[0], omega[1], omega[2], zs, NP, NP + m,
+                              tau_d, EA, damping, rest0, dr, tau, dz, NP + m)
+            for i in range(m):
+                dz[NP + i] = zs[NP + m + i]
+            if rigid:
+                rhs_given_w(mass, gravity, inertia, inertia_inv, zs, tau, H, W, R, f, dz)
+            else:
+                for a in range(6):
+                    dz[a] = zs[6 + a]
+                acceleration_into(mass, inertia, inertia_inv, gravity, W, tau, H, zs[6:12], f,
+                                  dz[6:12])
+                dz[12] = 0.0
         for a in range(n):
             z[a] += h / 6.0 * (k[0, a] + 2.0 * k[1, a] + 2.0 * k[2, a] + k[3, a])
         if rigid:
@@ -346,8 +378,12 @@ def record_elastic(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
     winch, tau_d = wk.winch, wk.tau_d
     for j in range(m):
         tau_d[j] = applied[j]
-    _cable_forces(plant, cab, pose, V[0:3], omega, winch[0:m], winch[m:2 * m], tau_d, wk,
-                  applied, wk.accw)  # drum accelerations, unused here
+    W, L = wk.W, wk.length
+    wrench_matrix_into(pose, plant.base, plant.platform, W, wk.R)
+    cable_lengths_into(pose, plant.base, plant.platform, L, wk.R)
+    cable_forces_into(W, L, V[0], V[1], V[2], omega[0], omega[1], omega[2], winch, 0, m, tau_d,
+                      cab.EA, cab.damping, cab.rest0, drive_of(cab), applied, wk.accw,
+                      0)  # drum accelerations, unused here
     r = cab.radius
     for j in range(m):
         rest[j] = cab.rest0[j] + r * winch[j]
@@ -359,8 +395,8 @@ def record_elastic(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
             k = cab.EA[j] / rest[j]
             rate = k * (velocity[j] - r * speed[j])
             if cab.loop == CASCADED:
-                T = cascaded_torque(cab, r, cab.EA[j], rest[j], applied[j], tau_d[j],
-                                    velocity[j], r * speed[j])
+                T = cascaded_torque(cab.inertia, cab.bandwidth, cab.zeta, r, cab.EA[j],
+                                    rest[j], applied[j], tau_d[j], velocity[j], r * speed[j])
             else:
                 T = r * (tau_d[j] + cab.kp * (tau_d[j] - applied[j]) - cab.kd * rate)
             torque[j] = min(max(T, -cab.torque_max), cab.torque_max)
