@@ -2,12 +2,22 @@
 
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# The kernel cache (and every child `cdpr` the tests start) goes under the temporary
+# folder, not the home folder: tests write nowhere else. It is kept between sessions
+# (still keyed by the package's sources, see cdpr_cli._kernel_cache_dir) so that the
+# quick loop does not recompile; a user's own NUMBA_CACHE_DIR or XDG_CACHE_HOME wins.
+if "NUMBA_CACHE_DIR" not in os.environ and "XDG_CACHE_HOME" not in os.environ:
+    os.environ["XDG_CACHE_HOME"] = os.path.join(tempfile.gettempdir(),
+                                                f"cdpr-tests-{os.getuid()}")
 SCENARIOS = ROOT / "scenarios"
 
 

@@ -159,6 +159,26 @@ def normal_equations_into(A: FloatArray, b: FloatArray, G: FloatArray, c: FloatA
             G[cb, ca] = s
 
 
+@numba.njit(cache=True, inline="always")
+def cholesky_factor(S: FloatArray, n: int) -> bool:
+    """Lower Cholesky factor of the symmetric ``S[:n, :n]`` in place (the lower triangle is
+    read and overwritten); False when it is not numerically positive definite."""
+    for j in range(n):
+        s = S[j, j]
+        for k in range(j):
+            s -= S[j, k] * S[j, k]
+        if not s > 0.0:
+            return False
+        d = np.sqrt(s)
+        S[j, j] = d
+        for i in range(j + 1, n):
+            t = S[i, j]
+            for k in range(j):
+                t -= S[i, k] * S[j, k]
+            S[i, j] = t / d
+    return True
+
+
 @numba.njit(cache=True, error_model="numpy")
 def cholesky_solve(L: FloatArray, n: int, z: FloatArray) -> None:
     """``z <- (L L^T)^-1 z`` for the lower-triangular ``L[:n, :n]``."""

@@ -31,7 +31,11 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.allocation._linalg import cholesky_solve, normal_equations_into
+from cdpr_cli.allocation._linalg import (
+    cholesky_factor,
+    cholesky_solve,
+    normal_equations_into,
+)
 from cdpr_cli.model.geometry import (
     _pulley_cable,
     cable_lengths_pulley_into,
@@ -139,23 +143,11 @@ def _cholesky_solve(N: FloatArray, b: FloatArray, x: FloatArray) -> bool:
 
     Returns False when N is not numerically positive definite.
     """
-    n = 6
-    for j in range(n):
-        s = N[j, j]
-        for k in range(j):
-            s -= N[j, k] * N[j, k]
-        if not s > 0.0:
-            return False
-        djj = np.sqrt(s)
-        N[j, j] = djj
-        for i in range(j + 1, n):
-            t = N[i, j]
-            for k in range(j):
-                t -= N[i, k] * N[j, k]
-            N[i, j] = t / djj
-    for i in range(n):
+    if not cholesky_factor(N, 6):
+        return False
+    for i in range(6):
         x[i] = b[i]
-    cholesky_solve(N, n, x)
+    cholesky_solve(N, 6, x)
     return True
 
 

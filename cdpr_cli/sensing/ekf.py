@@ -34,6 +34,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.allocation._linalg import cholesky_factor, cholesky_solve
 from cdpr_cli.model.kinematics import FK_CONVERGED, FK_INVALID, FK_SINGULAR, length_jacobian_into
 from cdpr_cli.sensing.kernels import measure_lengths_into
 
@@ -70,25 +71,6 @@ def ekf_predict(x: FloatArray, P: FloatArray, a: FloatArray, q: FloatArray,
 
 
 @numba.njit(cache=True)
-def _cholesky(S: FloatArray, m: int) -> bool:
-    """Lower Cholesky factor of ``S[:m, :m]`` in place; False when not positive definite."""
-    for j in range(m):
-        s = S[j, j]
-        for k in range(j):
-            s -= S[j, k] * S[j, k]
-        if not s > 0.0:
-            return False
-        d = np.sqrt(s)
-        S[j, j] = d
-        for i in range(j + 1, m):
-            t = S[i, j]
-            for k in range(j):
-                t -= S[i, k] * S[j, k]
-            S[i, j] = t / d
-    return True
-
-
-@numba.njit(cache=True)
 def ekf_update(x: FloatArray, P: FloatArray, z: FloatArray, h: FloatArray, J: FloatArray,
                r: float, PHt: FloatArray, S: FloatArray, K: FloatArray, y: FloatArray) -> bool:
     """Fold the measurement ``z`` (m,) with prediction ``h`` (m,) and ``H = [J, 0]`` in.
@@ -112,13 +94,13 @@ def ekf_update(x: FloatArray, P: FloatArray, z: FloatArray, h: FloatArray, J: Fl
             S[i, k] = s
             S[k, i] = s
         S[i, i] += r
-    if not _cholesky(S, m):
+    if not cholesky_factor(S, m):
         return False
     # K = P H^T S^-1: row by row, S symmetric
     for rr in range(N_STATE):
         for i in range(m):
             y[i] = PHt[rr, i]
-        _solve(S, m, y)
+        cholesky_solve(S, m, y)
         for i in range(m):
             K[rr, i] = y[i]
     for i in range(m):
@@ -138,21 +120,6 @@ def ekf_update(x: FloatArray, P: FloatArray, z: FloatArray, h: FloatArray, J: Fl
             P[rr, c] = v
             P[c, rr] = v
     return True
-
-
-@numba.njit(cache=True, inline="always")
-def _solve(L: FloatArray, m: int, z: FloatArray) -> None:
-    """``z <- (L L^T)^-1 z`` for the lower factor ``L[:m, :m]``."""
-    for a in range(m):
-        s = z[a]
-        for k in range(a):
-            s -= L[a, k] * z[k]
-        z[a] = s / L[a, a]
-    for a in range(m - 1, -1, -1):
-        s = z[a]
-        for k in range(a + 1, m):
-            s -= L[k, a] * z[k]
-        z[a] = s / L[a, a]
 
 
 @numba.njit(cache=True)
