@@ -185,6 +185,29 @@ def _normal_in_g(
             sign = -sign
 
 
+class MarginWork(NamedTuple):
+    """Scratch space of :func:`margin_one` for m cables."""
+
+    A: FloatArray  # (6, m + 7)
+    basis: IntArray  # (6,)
+    nonbasis: IntArray  # (max(m - 6, 1),)
+    used: NDArray[np.bool_]  # (m,)
+    mu: FloatArray  # (6,)
+    tcols: IntArray  # (5,)
+    scratch: FloatArray  # (5, 5)
+    gram: FloatArray  # (6, 6)
+    rows: IntArray  # (6,)
+
+
+@numba.njit(cache=True, inline="always")
+def margin_work(m: int) -> MarginWork:
+    """Fresh scratch space of :func:`margin_one` for ``m`` cables."""
+    return MarginWork(np.empty((6, m + 7)), np.empty(6, dtype=np.int64),
+                      np.empty(max(m - 6, 1), dtype=np.int64), np.empty(m, dtype=np.bool_),
+                      np.empty(6), np.empty(5, dtype=np.int64), np.empty((5, 5)),
+                      np.empty((6, 6)), np.empty(6, dtype=np.int64))
+
+
 @numba.njit(cache=True)
 def margin_one(
     W: FloatArray,
@@ -197,15 +220,7 @@ def margin_one(
     sub_miss: IntArray,
     sub_nb: IntArray,
     rank_tol: float,
-    A: FloatArray,
-    basis: IntArray,
-    nonbasis: IntArray,
-    used: NDArray[np.bool_],
-    mu: FloatArray,
-    tcols: IntArray,
-    scratch: FloatArray,
-    gram: FloatArray,
-    rows: IntArray,
+    work: MarginWork,
 ) -> tuple[float, int]:
     """Capacity margin (N, scaled units) of one wrench matrix; see the module docstring.
 
@@ -223,8 +238,8 @@ def margin_one(
         :func:`subset_tables` of m.
     rank_tol : float
         Relative pivot threshold for rank deficiency.
-    A, basis, nonbasis, used, mu, tcols, scratch, gram, rows : arrays
-        Scratch space: (6, m + 7), (6,), (m - 6,), (m,), (6,), (5,), (5, 5), (6, 6), (6,).
+    work : MarginWork
+        Scratch space (:func:`margin_work`).
 
     Returns
     -------
@@ -233,6 +248,7 @@ def margin_one(
     status : int
         ``STATUS_OK`` or ``STATUS_RANK_DEFICIENT``.
     """
+    A, basis, nonbasis, used, mu, tcols, scratch, gram, rows = work
     m = W.shape[1]
     ncol = m + 7
     for i in range(6):
@@ -388,21 +404,12 @@ def _margins_of_poses(
         hi = (c + 1) * n // nchunk
         W = np.empty((6, m))
         R = np.empty((3, 3))
-        A = np.empty((6, m + 7))
-        basis = np.empty(6, dtype=np.int64)
-        nonbasis = np.empty(max(m - 6, 1), dtype=np.int64)
-        used = np.empty(m, dtype=np.bool_)
-        mu = np.empty(6)
-        tcols = np.empty(5, dtype=np.int64)
-        scratch = np.empty((5, 5))
-        gram = np.empty((6, 6))
-        rows = np.empty(6, dtype=np.int64)
+        work = margin_work(m)
         for k in range(lo, hi):
             cable_wrench_into(poses[k], base, platform, pulleys, W, R)
             ci = k if per_centre else 0
             val, st = margin_one(W, centres[ci], half, tmin, tmax, inv_length, sub_s, sub_miss,
-                                 sub_nb, rank_tol, A, basis, nonbasis, used, mu, tcols, scratch,
-                             gram, rows)
+                                 sub_nb, rank_tol, work)
             out_margin[k] = val
             out_status[k] = st
 
@@ -425,20 +432,11 @@ def _margins_of_matrices(
     n = Ws.shape[0]
     m = Ws.shape[2]
     per_centre = centres.shape[0] > 1
-    A = np.empty((6, m + 7))
-    basis = np.empty(6, dtype=np.int64)
-    nonbasis = np.empty(max(m - 6, 1), dtype=np.int64)
-    used = np.empty(m, dtype=np.bool_)
-    mu = np.empty(6)
-    tcols = np.empty(5, dtype=np.int64)
-    scratch = np.empty((5, 5))
-    gram = np.empty((6, 6))
-    rows = np.empty(6, dtype=np.int64)
+    work = margin_work(m)
     for k in range(n):
         ci = k if per_centre else 0
         val, st = margin_one(Ws[k], centres[ci], half, tmin, tmax, inv_length, sub_s, sub_miss,
-                             sub_nb, rank_tol, A, basis, nonbasis, used, mu, tcols, scratch,
-                             gram, rows)
+                             sub_nb, rank_tol, work)
         out_margin[k] = val
         out_status[k] = st
 
