@@ -118,13 +118,14 @@ def step_seconds(m: int) -> tuple[float, float]:
     return 1e-5 + 7e-11 * m**3, 1e-6 * max(1.0, m / 8)
 
 
-def sample_bytes(m: int, elastic: bool = False, encoders: bool = False) -> int:
+def sample_bytes(m: int, cable_series: int = 0, encoders: bool = False) -> int:
     """Bytes one sample takes in the results file (see ``cdpr_cli.io.writer.SERIES``):
     10 series of 6 float64, the angular velocity (3), 4 of m float64 (tensions requested
     and applied, cable lengths and rates), time, residual, solve time (float64), status
-    (int64) and feasible (bool); elastic cables add 4 of m (rest lengths, drum angles,
-    rates, torques), encoder sensing m lengths and an FK status."""
-    floats = 10 * 6 + 3 + 4 * m + 3 + (4 * m if elastic else 0) + (m + 1 if encoders else 0)
+    (int64) and feasible (bool); the cable model adds ``cable_series`` of m (its
+    registry entry's: elastic cables 4, rest lengths, drum angles, rates, torques;
+    catenary cables 1, rest lengths), encoder sensing m lengths and an FK status."""
+    floats = 10 * 6 + 3 + 4 * m + 3 + cable_series * m + (m + 1 if encoders else 0)
     return 8 * floats + 8 + 1
 
 
@@ -139,7 +140,7 @@ def estimate_run(scenario: Scenario) -> RunEstimate:
     from cdpr_cli.sensing.registry import get_sensing
 
     sensing = get_sensing(scenario.sensing.type) if scenario.sensing else None
-    per_sample = sample_bytes(m, get_cable_model(scenario.robot.cable_model.type).has_winches,
+    per_sample = sample_bytes(m, get_cable_model(scenario.robot.cable_model.type).cable_series,
                               sensing is not None and sensing.records_lengths)
     chunk = rows * (per_sample + 8 * (6 * max(n_random, 1) + 12 + m))  # buffers + noise
     n = max(m, 6)

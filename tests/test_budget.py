@@ -148,3 +148,31 @@ def test_compare_refuses_too_large_runs_before_running(tmp_path: Path) -> None:
     (line,) = res.stderr.splitlines()[-1:]
     assert "refused" in line and "--allow-large" in line
     assert not (tmp_path / "rep").exists()
+
+
+@pytest.mark.parametrize("cables", [
+    "robot.cable_model={type: catenary, mass_per_length: 0.0276}",  # 6 mm Dyneema
+    "robot.cable_model={type: elastic}",
+])
+def test_file_estimate_counts_the_cable_models_series(tmp_path: Path, cables: str) -> None:
+    """Catenary cables record their rest lengths (1 of m), elastic ones 4 of m: the
+    estimate counts them (it was 6 % low on CoGiRo's catenary cables)."""
+    cogiro = ROOT / "scenarios" / "cogiro.yaml"
+    sets = (cables, "simulation.duration=2") + (
+        ("robot.winches={}", "simulation.substeps=4") if "elastic" in cables else ())
+    out = tmp_path / "r.h5"
+    args = [a for s in sets for a in ("--set", s)]
+    res = cdpr("run", str(cogiro), "-q", *args, "-o", str(out), cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    model = load_scenario(cogiro, sets).model
+    est = estimate_run(model)
+    actual = out.stat().st_size
+    assert abs(est.file_bytes - actual) < 0.1 * actual, (est.file_bytes, actual)
+    # the cable model's series are what tips it: without them the estimate is lower by
+    # exactly their bytes
+    from cdpr_cli.budget import sample_bytes
+    from cdpr_cli.plant.registry import get_cable_model
+
+    k = get_cable_model(model.robot.cable_model.type).cable_series
+    assert k == (1 if "catenary" in cables else 4)
+    assert sample_bytes(8, k) - sample_bytes(8, 0) == 8 * 8 * k

@@ -65,6 +65,10 @@ class CableModelSpec(Entry):
         Whether the robot's ``winches`` are simulated (and their series recorded).
     models_offsets : bool
         Whether a centre of mass off the platform origin and swivel pulleys are modelled.
+    cable_series : int
+        Per-cable float64 series it records beyond the ideal cables' (elastic: rest
+        lengths, drum angles, rates, torques; catenary: rest lengths), for the run-size
+        estimate of :mod:`cdpr_cli.budget`.
     work : str
         ``"module:function"`` making the scratch space of its ``step`` (empty: the
         dynamics model's).
@@ -77,6 +81,7 @@ class CableModelSpec(Entry):
     applied_is_request: bool = True
     has_winches: bool = False
     models_offsets: bool = True
+    cable_series: int = 0
     work: str = ""
 
 
@@ -99,14 +104,15 @@ CABLE_MODELS: Registry[CableModelSpec] = Registry("cable model", [
                    "(cable_model: elastic, winches: ...)", setup=_P + "cables:build_cables",
                    step=_P + "elastic:step_kernel", record=_P + "elastic:record_kernel",
                    code=ELASTIC, needs_substeps=True, applied_is_request=False,
-                   has_winches=True, models_offsets=False, work=_P + "elastic:make_work"),
+                   has_winches=True, models_offsets=False, cable_series=4,
+                   work=_P + "elastic:make_work"),
     CableModelSpec("catenary", "heavy elastic cables hanging in their vertical planes "
                    "(Irvine's elastic catenary), quasi-static, unstrained lengths set by ideal "
                    "winches every control period (cable_model: {type: catenary, "
                    "mass_per_length: ...})", setup=_P + "cables:build_cables",
                    step=_P + "catenary:step_kernel", record=_P + "catenary:record_kernel",
                    code=CATENARY, needs_substeps=True, applied_is_request=False,
-                   models_offsets=False, work=_P + "catenary:make_work"),
+                   models_offsets=False, cable_series=1, work=_P + "catenary:make_work"),
 ])
 
 
