@@ -38,7 +38,9 @@ Problems solved (Newton's method on the two span equations, analytical Jacobian)
   L0)`` (the inverse kinematics of a cable under a given tension, used by the workspace
   and the static inverse kinematics);
 - :func:`static_fixed_point`: a pose, its static wrench and an allocator -> tensions and
-  force directions consistent with each other (the directions depend on the tensions).
+  force directions consistent with each other (the directions depend on the tensions);
+- :func:`catenary_fk_into`: unstrained lengths and platform-end tensions -> the pose (the
+  forward kinematics of the encoders on sagging cables).
 
 Sag: the largest vertical distance between the cable and its chord, at the point where
 the cable's slope ``(V + w s) / H`` equals the chord's ``h / span`` (closed form).
@@ -53,6 +55,9 @@ from typing import Any
 import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from cdpr_cli.model.geometry import rotation_into
+from cdpr_cli.model.kinematics import FkWork, lm_solve_into
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -656,3 +661,139 @@ def static_fixed_point(poses: ArrayLike, base: ArrayLike, platform: ArrayLike,
         "H", "V", "rest_length", "tension", "anchor_tension", "sag", "span", "height",
         "direction", "status")))
     return FixedPoint(tau, W, cables, iterations, converged & ok)
+
+
+# --- forward kinematics on sagging cables ------------------------------------------------
+
+
+@numba.njit(cache=True)
+def rest_lengths_into(margs: Any, X: FloatArray, L: FloatArray, J: FloatArray, R: FloatArray,
+                      jacobian: bool) -> bool:
+    """The sag-aware length model of the forward kinematics: at the pose ``X`` (m, rad),
+    the unstrained lengths ``L`` (m,) in m of the catenaries whose platform-end tensions
+    are ``T`` (:func:`tension_state`) and, when ``jacobian``, ``J = dL/dX`` (m, 6) (Euler
+    angles, as :func:`cdpr_cli.model.kinematics.length_jacobian_into`).
+
+    ``margs = (base, platform, T, w, EA, up, warm, buf)``: anchors (world) and platform
+    points (platform frame) (m, 3), m; tensions (N), weights per length (N/m) and axial
+    stiffnesses (N), each (m,); the unit vertical (3,); ``warm`` (3, m) Newton's start
+    ``H, V, L0`` per cable, updated with each solve; ``buf`` (9,) scratch. Returns False
+    when a cable has no catenary of its tension there (below the least tension that holds
+    its weight between the two points).
+
+    The derivative is the implicit one of the three equations ``x(L0) = span``, ``z(L0) =
+    h``, ``|(H, V)| = T`` at fixed ``T``: ``dL0/d(span, h)`` is the last row of the
+    inverse of their Jacobian, and ``dL0/dD = -dL0/dspan e_h - dL0/dh up`` (``h`` falls
+    and the span shrinks as the platform point ``D`` moves up and towards the anchor);
+    then ``dL0/dX = [q, (rho x q)^T E(phi)]`` with ``q = dL0/dD``, ``rho = R D_s``.
+    """
+    base, platform, T, w, EA, up, warm, buf = margs
+    rotation_into(X[3:6], R)
+    cy, sy = np.cos(X[4]), np.sin(X[4])
+    cz, sz = np.cos(X[5]), np.sin(X[5])
+    e00, e10, e20 = cz * cy, sz * cy, -sy
+    e01, e11 = -sz, cz
+    for i in range(base.shape[0]):
+        r0 = R[0, 0] * platform[i, 0] + R[0, 1] * platform[i, 1] + R[0, 2] * platform[i, 2]
+        r1 = R[1, 0] * platform[i, 0] + R[1, 1] * platform[i, 1] + R[1, 2] * platform[i, 2]
+        r2 = R[2, 0] * platform[i, 0] + R[2, 1] * platform[i, 1] + R[2, 2] * platform[i, 2]
+        span, h, eh0, eh1, eh2 = plane_of(base[i, 0], base[i, 1], base[i, 2], X[0] + r0,
+                                          X[1] + r1, X[2] + r2, up)
+        H, V, L0, st = tension_state(span, h, T[i], w[i], EA[i], warm[0, i], warm[1, i],
+                                     warm[2, i], buf)
+        if st != OK and warm[2, i] > 0.0:
+            H, V, L0, st = tension_state(span, h, T[i], w[i], EA[i], 0.0, 0.0, 0.0, buf)
+        if st != OK or not L0 > 0.0:
+            return False
+        warm[0, i], warm[1, i], warm[2, i] = H, V, L0
+        L[i] = L0
+        if not jacobian:
+            continue
+        c = np.sqrt(span * span + h * h)
+        if span <= 1e-12 * c:  # vertical (tension_state's closed form): L0 even in span
+            qa = 0.5 * w[i] / EA[i]
+            qb = 1.0 + T[i] / EA[i]
+            dl_ds = 0.0
+            dl_dh = 1.0 / qb if qa == 0.0 else 1.0 / np.sqrt(qb * qb + 4.0 * qa * h)
+        else:  # buf holds span_and_jacobian at the solution
+            a00, a01, a02 = buf[2], buf[3], buf[6]
+            a10, a11, a12 = buf[4], buf[5], buf[7]
+            n = np.sqrt(H * H + V * V)
+            a20, a21 = H / n, V / n
+            det = (-a00 * a12 * a21 + a01 * a12 * a20 + a02 * (a10 * a21 - a11 * a20))
+            if det == 0.0:
+                return False
+            dl_ds = (a10 * a21 - a11 * a20) / det
+            dl_dh = -(a00 * a21 - a01 * a20) / det
+        q0 = -dl_ds * eh0 - dl_dh * up[0]
+        q1 = -dl_ds * eh1 - dl_dh * up[1]
+        q2 = -dl_ds * eh2 - dl_dh * up[2]
+        p0 = r1 * q2 - r2 * q1
+        p1 = r2 * q0 - r0 * q2
+        p2 = r0 * q1 - r1 * q0
+        J[i, 0] = q0
+        J[i, 1] = q1
+        J[i, 2] = q2
+        J[i, 3] = p0 * e00 + p1 * e10 + p2 * e20
+        J[i, 4] = p0 * e01 + p1 * e11
+        J[i, 5] = p2
+    return True
+
+
+@numba.njit(cache=True)
+def catenary_fk_into(rest_lengths: FloatArray, tensions: FloatArray, base: FloatArray,
+                     platform: FloatArray, w: FloatArray, EA: FloatArray, up: FloatArray,
+                     warm: FloatArray, buf: FloatArray, guess: FloatArray, out: FloatArray,
+                     work: FkWork, max_iter: int, xtol: float,
+                     residual_tol: float) -> tuple[int, int, float]:
+    """Forward kinematics on sagging cables: the pose whose catenaries, at the platform-end
+    ``tensions`` (m,) in N, have the unstrained lengths ``rest_lengths`` (m,) in m (what
+    the winches' encoders count), by the Levenberg-Marquardt solve of
+    :func:`cdpr_cli.model.kinematics.fk_solve_into` on the length model
+    :func:`rest_lengths_into`. ``w`` (N/m), ``EA`` (N), ``up``, ``warm`` and ``buf`` as
+    there; the other arguments and the result as :func:`~cdpr_cli.model.kinematics.fk_solve_into`
+    (residuals in m of unstrained length). With ``w = 0`` it is the straight elastic
+    cable: the chord ``l = L0 (1 + T / EA)``.
+    """
+    return lm_solve_into(rest_lengths, rest_lengths_into,
+                         (base, platform, tensions, w, EA, up, warm, buf), guess, out, work,
+                         max_iter, xtol, residual_tol)
+
+
+def forward_kinematics_catenary(rest_lengths: ArrayLike, tensions: ArrayLike,
+                                base: ArrayLike, platform: ArrayLike,
+                                mass_per_length: ArrayLike, EA: ArrayLike, guess: ArrayLike,
+                                gravity: ArrayLike = (0.0, 0.0, -9.81), max_iter: int = 50,
+                                xtol: float = 1e-8,
+                                residual_tol: float = 1e-9) -> tuple[FloatArray, int, float]:
+    """:func:`catenary_fk_into` from Python: ``(pose (6,), status, residual)``.
+
+    Parameters
+    ----------
+    rest_lengths, tensions : (m,) arrays
+        Unstrained lengths (m) and platform-end tensions (N) of the cables.
+    base, platform : (m, 3) arrays
+        Anchors (world) and platform points (platform frame), m.
+    mass_per_length, EA : scalar or (m,) arrays
+        kg/m and N.
+    guess : (6,) array
+        Starting pose, m and rad.
+    gravity : (3,) array
+        m/s^2, world frame.
+    max_iter, xtol, residual_tol
+        As :func:`cdpr_cli.model.kinematics.fk_solve_into` (residual in m).
+    """
+    from cdpr_cli.model.kinematics import make_fk_work
+
+    B = np.ascontiguousarray(np.asarray(base, dtype=np.float64))
+    m = B.shape[0]
+    _, P, L0, mu, ea = _rows(B, platform, rest_lengths, mass_per_length, EA)
+    T = np.ascontiguousarray(np.broadcast_to(np.asarray(tensions, dtype=np.float64), (m,)))
+    g = float(np.linalg.norm(np.asarray(gravity, float)))
+    out = np.empty(6)
+    st, _, res = catenary_fk_into(L0, T, B, P, np.ascontiguousarray(mu * g), ea, _up(gravity),
+                                  np.zeros((3, m)), np.empty(9),
+                                  np.asarray(guess, dtype=np.float64).reshape(6).copy(), out,
+                                  make_fk_work(m), int(max_iter), float(xtol),
+                                  float(residual_tol))
+    return out, int(st), float(res)

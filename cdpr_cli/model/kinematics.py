@@ -25,7 +25,7 @@ l_dot|``, the least-squares Euler-rate vector from length rates.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -159,38 +159,17 @@ def _cholesky_solve(N: FloatArray, b: FloatArray, x: FloatArray) -> bool:
     return True
 
 
-@numba.njit(cache=True)
-def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
-                  pulleys: FloatArray, guess: FloatArray, out: FloatArray, work: FkWork,
-                  max_iter: int, xtol: float, residual_tol: float) -> tuple[int, int, float]:
-    """Forward kinematics: the pose whose cable lengths best match ``lengths`` (m,) in m.
+@numba.njit(cache=True, inline="always")
+def lm_solve_into(lengths: FloatArray, model: Any, margs: Any, guess: FloatArray,
+                  out: FloatArray, work: FkWork, max_iter: int, xtol: float,
+                  residual_tol: float) -> tuple[int, int, float]:
+    """The Levenberg-Marquardt solve of :func:`fk_solve_into` for any length model.
 
-    Parameters
-    ----------
-    lengths : (m,) array
-        Cable lengths, m (m >= 6).
-    base, platform : (m, 3) arrays
-        Base points (world) and platform points (platform frame), m.
-    pulleys : (m, 7) or (0, 7) array
-        Swivel pulleys (:func:`cdpr_cli.model.geometry.pulley_table`), (0, 7) for none.
-    guess : (6,) array
-        Starting pose (m, rad), e.g. the previous period's estimate. May alias ``out``.
-    out : (6,) array
-        Receives the estimate (the last accepted iterate, whatever the status).
-    work : FkWork
-        Scratch.
-    max_iter : int
-        Iteration cap (one length/Jacobian evaluation per iteration).
-    xtol : float
-        Stop when the step is below ``xtol (1 + |X|)``.
-    residual_tol : float
-        Largest ``|l_i(X) - L_i|`` (m) for status converged; above it the status is
-        ``FK_INCONSISTENT`` (the least-squares pose is still returned).
-
-    Returns
-    -------
-    (status, iterations, residual)
-        ``residual`` is ``max_i |l_i(X) - L_i|`` at ``out``, m.
+    ``model(margs, X, L, J, R, jacobian)`` (a compiled function) writes the model's
+    lengths ``L`` (m,) at the pose ``X`` and, when ``jacobian``, ``J = dL/dX`` (m, 6);
+    it returns False where it has no lengths (the solve then rejects that point, or ends
+    with ``FK_INVALID`` at the guess, ``FK_SINGULAR`` at the last step). The other
+    arguments and the result are those of :func:`fk_solve_into`.
     """
     L, J, Lt, Jt, R, N, g, d, xt = (work.L, work.J, work.Lt, work.Jt, work.R, work.N,
                                      work.g, work.d, work.xt)
@@ -202,7 +181,8 @@ def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
     for i in range(m):
         if not np.isfinite(lengths[i]):
             return FK_INVALID, 0, np.inf
-    length_jacobian_into(out, base, platform, pulleys, L, J, R)
+    if not model(margs, out, L, J, R, True):
+        return FK_INVALID, 0, np.inf
     cost = 0.0
     worst = 0.0
     for i in range(m):
@@ -254,16 +234,17 @@ def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
             # lengths, ~rate |d| for inconsistent ones); lengths only, for the residual
             for a in range(6):
                 out[a] = xt[a]
-            cable_lengths_pulley_into(out, base, platform, pulleys, L, R)
-            status = FK_CONVERGED
+            status = FK_CONVERGED if model(margs, out, L, J, R, False) else FK_SINGULAR
             break
-        length_jacobian_into(xt, base, platform, pulleys, Lt, Jt, R)
         new_cost = 0.0
         new_worst = 0.0
-        for i in range(m):
-            ri = Lt[i] - lengths[i]
-            new_cost += ri * ri
-            new_worst = max(new_worst, abs(ri))
+        if model(margs, xt, Lt, Jt, R, True):
+            for i in range(m):
+                ri = Lt[i] - lengths[i]
+                new_cost += ri * ri
+                new_worst = max(new_worst, abs(ri))
+        else:  # no lengths there: a failed step
+            new_cost = np.inf
         # predicted decrease of the cost |r|^2: d^T (mu d - J^T r) with g = -J^T r
         pred = 0.0
         for a in range(6):
@@ -301,6 +282,56 @@ def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
     if status == FK_CONVERGED and not worst <= residual_tol:
         status = FK_INCONSISTENT
     return status, it, worst
+
+
+@numba.njit(cache=True, inline="always")
+def _straight_lengths(margs: Any, X: FloatArray, L: FloatArray, J: FloatArray,
+                      R: FloatArray, jacobian: bool) -> bool:
+    """The ideal cables' length model of :func:`lm_solve_into`: ``margs = (base, platform,
+    pulleys)``."""
+    base, platform, pulleys = margs
+    if jacobian:
+        length_jacobian_into(X, base, platform, pulleys, L, J, R)
+    else:
+        cable_lengths_pulley_into(X, base, platform, pulleys, L, R)
+    return True
+
+
+@numba.njit(cache=True)
+def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
+                  pulleys: FloatArray, guess: FloatArray, out: FloatArray, work: FkWork,
+                  max_iter: int, xtol: float, residual_tol: float) -> tuple[int, int, float]:
+    """Forward kinematics: the pose whose cable lengths best match ``lengths`` (m,) in m.
+
+    Parameters
+    ----------
+    lengths : (m,) array
+        Cable lengths, m (m >= 6).
+    base, platform : (m, 3) arrays
+        Base points (world) and platform points (platform frame), m.
+    pulleys : (m, 7) or (0, 7) array
+        Swivel pulleys (:func:`cdpr_cli.model.geometry.pulley_table`), (0, 7) for none.
+    guess : (6,) array
+        Starting pose (m, rad), e.g. the previous period's estimate. May alias ``out``.
+    out : (6,) array
+        Receives the estimate (the last accepted iterate, whatever the status).
+    work : FkWork
+        Scratch.
+    max_iter : int
+        Iteration cap (one length/Jacobian evaluation per iteration).
+    xtol : float
+        Stop when the step is below ``xtol (1 + |X|)``.
+    residual_tol : float
+        Largest ``|l_i(X) - L_i|`` (m) for status converged; above it the status is
+        ``FK_INCONSISTENT`` (the least-squares pose is still returned).
+
+    Returns
+    -------
+    (status, iterations, residual)
+        ``residual`` is ``max_i |l_i(X) - L_i|`` at ``out``, m.
+    """
+    return lm_solve_into(lengths, _straight_lengths, (base, platform, pulleys), guess, out,
+                         work, max_iter, xtol, residual_tol)
 
 
 @numba.njit(cache=True)

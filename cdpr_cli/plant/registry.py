@@ -65,6 +65,9 @@ class CableModelSpec(Entry):
         Whether the robot's ``winches`` are simulated (and their series recorded).
     models_offsets : bool
         Whether a centre of mass off the platform origin and swivel pulleys are modelled.
+    sags : bool
+        Whether the cables hang in catenaries (the encoders then count unstrained length
+        and their forward kinematics is the catenary's).
     cable_series : int
         Per-cable float64 series it records beyond the ideal cables' (elastic: rest
         lengths, drum angles, rates, torques; catenary: rest lengths), for the run-size
@@ -81,6 +84,7 @@ class CableModelSpec(Entry):
     applied_is_request: bool = True
     has_winches: bool = False
     models_offsets: bool = True
+    sags: bool = False
     cable_series: int = 0
     work: str = ""
 
@@ -112,7 +116,7 @@ CABLE_MODELS: Registry[CableModelSpec] = Registry("cable model", [
                    "mass_per_length: ...})", setup=_P + "cables:build_cables",
                    step=_P + "catenary:step_kernel", record=_P + "catenary:record_kernel",
                    code=CATENARY, needs_substeps=True, applied_is_request=False,
-                   models_offsets=False, cable_series=1, work=_P + "catenary:make_work"),
+                   models_offsets=False, sags=True, cable_series=1, work=_P + "catenary:make_work"),
 ])
 
 

@@ -416,14 +416,23 @@ def plant_support_problems(scenario: Scenario) -> list[Problem]:
 
     sim_model = scenario.simulation.model
     cables = scenario.robot.cable_model.type
-    if cables == "catenary":
+    if get_cable_model(cables).sags:
         if all(g == 0.0 for g in scenario.gravity):
             problems.append((("gravity",), "catenary cables hang in the vertical plane "
                              "that gravity defines: gravity must not be zero"))
-        if scenario.sensing is not None and scenario.sensing.type != "state":
-            problems.append((("sensing", "type"), f"{scenario.sensing.type!r} sensing with "
-                             "catenary cables is not modelled yet (the encoders would read "
-                             "the unstrained length); use sensing: {type: state}"))
+        from cdpr_cli.sensing.registry import get_sensing
+
+        sensing = scenario.sensing
+        if sensing is not None and not get_sensing(sensing.type).models_sag:
+            problems.append((("sensing", "type"), f"{sensing.type!r} sensing with catenary "
+                             "cables is not modelled yet (its length model is the straight "
+                             "cable's); use sensing: {type: encoders} or {type: state}"))
+        elif (sensing is not None and get_sensing(sensing.type).records_lengths
+              and sensing.velocity == "jacobian"):
+            problems.append((("sensing", "velocity"), "velocity: jacobian maps straight-cable "
+                             "length rates to the pose rate; with catenary cables the "
+                             "encoders count unstrained length, whose rate also follows the "
+                             "tension: use velocity: difference or aided"))
     if get_plant(sim_model).models_offsets and get_cable_model(cables).models_offsets:
         return problems
     why = f"simulation.model {sim_model!r} with {cables} cables does not model it yet " \

@@ -16,6 +16,16 @@ Per control period k (compiled, inside the closed loop, after the true state and
   ``Xd`` of ``J(X_meas) Xd = l_dot`` from differences of the used lengths, each through
   a first-order low-pass ``y += a (x - y)``, ``a = 1 - exp(-2 pi f_c dt)`` (``a = 1``
   without a cut-off); both are zero at the first period (the robot starts at rest).
+- ``type: encoders`` on catenary cables (``robot.cable_model: catenary``): the encoders
+  count the unstrained length paid out by each winch (the length the winch set at the
+  last sample, held since, :mod:`cdpr_cli.plant.catenary`), with the same offsets, noise
+  and rounding; each winch's tension loop reports its cable's platform-end tension at the
+  same instant (the catenary's on that length at the true pose, no noise). Forward
+  kinematics inverts the sag-aware length model: the pose at which catenaries of those
+  tensions have those unstrained lengths (:func:`~cdpr_cli.model.catenary.catenary_fk_into`,
+  the same Levenberg-Marquardt solve). Sample 0 comes before the winches first set their
+  lengths: the estimate is the home pose. ``velocity: jacobian`` (straight-cable length
+  rates) is refused with catenary cables.
 
 Randomness: the length noise and the relative-encoder offsets come from two more child
 streams of the scenario's ``SeedSequence`` (children 3 and 4; the runner's children 0-2
@@ -30,12 +40,15 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.model.geometry import cable_lengths_pulley_into
+from cdpr_cli.model.catenary import OK as CAT_OK
+from cdpr_cli.model.catenary import catenary_fk_into, end_force, plane_of
+from cdpr_cli.model.geometry import cable_lengths_pulley_into, rotation_into
 from cdpr_cli.model.kinematics import (
     DEFAULT_MAX_ITER,
     DEFAULT_XTOL,
     FK_CONVERGED,
     FK_INCONSISTENT,
+    FK_INVALID,
     FkWork,
     fk_solve_into,
     length_jacobian_into,
@@ -72,6 +85,11 @@ class SensingSetup(NamedTuple):
     accel_var: FloatArray  # (6,) EKF process noise, (m/s^2)^2 and (rad/s^2)^2
     meas_var: float  # EKF length variance, m^2
     initial_var: FloatArray  # (12,) EKF initial covariance diagonal (pose, velocity)
+    # catenary cables (robot.cable_model: catenary): the encoders count unstrained length
+    catenary: bool = False
+    weight: FloatArray = np.zeros(0)  # (m,) N per m of unstrained cable
+    EA: FloatArray = np.zeros(0)  # (m,) N
+    up: FloatArray = np.zeros(3)  # (3,) unit vertical, world frame
 
 
 class SensingWork(NamedTuple):
@@ -102,6 +120,12 @@ class SensingWork(NamedTuple):
     S: FloatArray  # (m, m)
     K: FloatArray  # (12, m)
     y: FloatArray  # (m,)
+    rest: FloatArray  # (m,) catenary cables: unstrained lengths on the drums now, m (the loop
+    #                   copies them after each record; 0 before the winches first set them)
+    ring_tau: FloatArray  # (delay+1, m) platform-end tensions at the lengths' instants, N
+    cat_warm: FloatArray  # (3, m) Newton's starts (H, V, L0) of the measurement's catenaries
+    fk_warm: FloatArray  # (3, m) the same for the forward kinematics
+    cat_buf: FloatArray  # (9,)
 
 
 INITIAL_STD = (1e-3, 1e-3)
@@ -154,10 +178,29 @@ def sensing_setup(scenario: Scenario, m: int) -> SensingSetup:
     tol = 1e-9 + s.resolution + 5.0 * s.noise_std + 5.0 * s.offset_std
     accel_var, meas_var = ekf_noise(s)
     velocity = {"jacobian": JACOBIAN, "aided": AIDED}.get(s.velocity, DIFFERENCE)
+    cat = _catenary_fields(scenario, m)
     return SensingSetup(float(s.resolution),
                         float(s.noise_std), offsets, int(s.delay),
                         velocity, alpha, dt, home,
-                        DEFAULT_MAX_ITER, DEFAULT_XTOL, tol, accel_var, meas_var, initial)
+                        DEFAULT_MAX_ITER, DEFAULT_XTOL, tol, accel_var, meas_var, initial,
+                        *cat)
+
+
+def _catenary_fields(scenario: Scenario, m: int) -> tuple[bool, FloatArray, FloatArray,
+                                                          FloatArray]:
+    """``(catenary, weight (m,) N/m, EA (m,) N, up (3,))`` of the scenario's cables: the
+    catenary's when its cable model sags (its registry entry's ``sags``), else none."""
+    from cdpr_cli.plant.registry import get_cable_model
+
+    robot = scenario.robot
+    if not get_cable_model(robot.cable_model.type).sags:
+        return False, np.zeros(m), np.zeros(m), np.zeros(3)
+    g = np.asarray(scenario.gravity, dtype=float)
+    gn = float(np.linalg.norm(g))
+    model = robot.cable_model
+    EA = np.array([c.EA if c.EA is not None else model.EA for c in robot.cables], dtype=float)
+    weight = np.full(m, float(model.mass_per_length or 0.0) * gn)
+    return True, weight, EA, -g / gn
 
 
 def make_sensing_work(setup: SensingSetup, m: int) -> SensingWork:
@@ -170,7 +213,8 @@ def make_sensing_work(setup: SensingSetup, m: int) -> SensingWork:
                        make_fk_work(m), np.zeros((6, 6)), np.zeros(6), np.zeros(6),
                        np.zeros(n), np.zeros((n, n)), np.zeros(n), np.zeros((n, n)),
                        np.zeros((d, 6)), np.zeros((n, m)), np.zeros((m, m)), np.zeros((n, m)),
-                       np.zeros(m))
+                       np.zeros(m), np.zeros(m), np.zeros((d, m)), np.zeros((3, m)),
+                       np.zeros((3, m)), np.zeros(9))
 
 
 def length_noise_stream(seed: int) -> np.random.Generator:
@@ -191,6 +235,49 @@ def measure_lengths_into(ss: SensingSetup, sw: SensingWork, base: FloatArray,
     cable_lengths_pulley_into(X, base, platform, pulleys, lt, sw.R)
     for i in range(lt.shape[0]):
         v = lt[i] + offsets[i] + sigma * noise[i]
+        if res > 0.0:
+            v = res * np.round(v / res)
+        ring[slot, i] = v
+        lengths_out[i] = v
+
+
+@numba.njit(cache=True, inline="always")
+def measure_rest_lengths_into(ss: SensingSetup, sw: SensingWork, base: FloatArray,
+                              platform: FloatArray, X: FloatArray, noise: FloatArray,
+                              slot: int, lengths_out: FloatArray) -> None:
+    """Catenary cables: the encoders' count of the unstrained lengths on the drums now
+    (``sw.rest``, m) plus offsets and noise, rounded to the resolution, into
+    ``sw.ring_len[slot]`` and ``lengths_out``; and the cables' platform-end tensions at the
+    true pose ``X`` on those lengths (N, the catenary's, :func:`cdpr_cli.model.catenary.end_force`)
+    into ``sw.ring_tau[slot]``: what the winches' tension loops report. Before the winches
+    first set a length (sample 0) both are 0."""
+    ring, taus, rest, offsets = sw.ring_len, sw.ring_tau, sw.rest, ss.offsets
+    res, sigma, warm, buf, up = ss.resolution, ss.noise_std, sw.cat_warm, sw.cat_buf, ss.up
+    R = sw.R
+    rotation_into(X[3:6], R)
+    for i in range(rest.shape[0]):
+        L0 = rest[i]
+        if not L0 > 0.0:
+            ring[slot, i] = 0.0
+            taus[slot, i] = 0.0
+            lengths_out[i] = 0.0
+            continue
+        p0, p1, p2 = platform[i, 0], platform[i, 1], platform[i, 2]
+        r0 = R[0, 0] * p0 + R[0, 1] * p1 + R[0, 2] * p2
+        r1 = R[1, 0] * p0 + R[1, 1] * p1 + R[1, 2] * p2
+        r2 = R[2, 0] * p0 + R[2, 1] * p1 + R[2, 2] * p2
+        span, h, _, _, _ = plane_of(base[i, 0], base[i, 1], base[i, 2], X[0] + r0,
+                                    X[1] + r1, X[2] + r2, up)
+        H, V, st, _ = end_force(span, h, L0, ss.weight[i], ss.EA[i], warm[0, i], warm[1, i],
+                                buf)
+        if st != CAT_OK:
+            H, V, st, _ = end_force(span, h, L0, ss.weight[i], ss.EA[i], 0.0, 0.0, buf)
+        if st == CAT_OK:
+            warm[0, i], warm[1, i] = H, V
+            taus[slot, i] = np.sqrt(H * H + V * V)
+        else:
+            taus[slot, i] = 0.0  # slack or unsolved: no tension to invert with
+        v = L0 + offsets[i] + sigma * noise[i]
         if res > 0.0:
             v = res * np.round(v / res)
         ring[slot, i] = v
@@ -249,15 +336,32 @@ def encoders_kernel(ss: SensingSetup, sw: SensingWork, base: FloatArray, platfor
     slot = k % (delay + 1)
     use = (k - delay) % (delay + 1) if k >= delay else 0
     # encoders: measure this period's lengths
-    measure_lengths_into(ss, sw, base, platform, pulleys, X, noise, slot, lengths_out)
     ring = sw.ring_len
     m = ring.shape[1]
-    used = ring[use]
     est, prev = sw.est, sw.prev_pose
     for a in range(6):
         prev[a] = est[a]
-    status, _, _ = fk_solve_into(used, fk_base, fk_platform, fk_pulleys, prev, est, sw.fk,
-                                 ss.max_iter, ss.xtol, ss.residual_tol)
+    if ss.catenary:
+        measure_rest_lengths_into(ss, sw, base, platform, X, noise, slot, lengths_out)
+        used = ring[use]
+        tau = sw.ring_tau[use]
+        paid, tensed = True, True
+        for i in range(m):
+            paid = paid and used[i] > 0.0
+            tensed = tensed and tau[i] > 0.0
+        if not paid:  # before the winches first set the lengths: homed, the estimate stands
+            status = FK_CONVERGED
+        elif not tensed:  # a slack cable: no catenary to invert, the estimate stands
+            status = FK_INVALID
+        else:
+            status, _, _ = catenary_fk_into(used, tau, fk_base, fk_platform, ss.weight, ss.EA,
+                                            ss.up, sw.fk_warm, sw.cat_buf, prev, est, sw.fk,
+                                            ss.max_iter, ss.xtol, ss.residual_tol)
+    else:
+        measure_lengths_into(ss, sw, base, platform, pulleys, X, noise, slot, lengths_out)
+        used = ring[use]
+        status, _, _ = fk_solve_into(used, fk_base, fk_platform, fk_pulleys, prev, est, sw.fk,
+                                     ss.max_iter, ss.xtol, ss.residual_tol)
     if status != FK_CONVERGED and status != FK_INCONSISTENT:
         for a in range(6):
             est[a] = prev[a]  # no pose from this solve: hold the last estimate

@@ -24,10 +24,13 @@ class SensingSpec(Entry):
         Whether it measures cable lengths (the results file then has ``sensing/*``).
     records_covariance : bool
         Whether it estimates a covariance (``sensing/covariance``).
+    models_sag : bool
+        Whether it works with catenary cables (``robot.cable_model: catenary``).
     """
 
     records_lengths: bool = False
     records_covariance: bool = False
+    models_sag: bool = True
 
 
 _S = "cdpr_cli.sensing.kernels:"
@@ -41,7 +44,7 @@ SENSING: Registry[SensingSpec] = Registry("sensing", [
     SensingSpec("ekf", "cable-length encoders (as `encoders`) through an extended Kalman "
                 "filter on the platform model: pose and velocity with covariance",
                 kernel="cdpr_cli.sensing.ekf:kernel", setup=_S + "sensing_setup",
-                records_lengths=True, records_covariance=True),
+                records_lengths=True, records_covariance=True, models_sag=False),
 ])
 
 

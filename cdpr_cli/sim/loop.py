@@ -201,6 +201,8 @@ def chunk_loop(setup: Setup, k0: int, i0: int, n: int, n_total: int, X: FloatArr
     W, R, acc, clock, rk4, wk, why, sw = scr.W, scr.R, scr.a, scr.clock, scr.rk4, \
         scr.alloc, scr.why, scr.sense
     free, Wn, Un = setup.free, scr.Wn, scr.Un
+    # catenary cables: the encoders count the unstrained lengths the winches just set
+    s_cat, s_rest, o_rest = ss.catenary, sw.rest, out.rest_length
     n_dist, n_pose, n_vel, n_len = noise.disturbance, noise.pose, noise.velocity, \
         noise.lengths
     m = tmax.shape[0]
@@ -245,6 +247,9 @@ def chunk_loop(setup: Setup, k0: int, i0: int, n: int, n_total: int, X: FloatArr
                 # a cable cannot push, a winch saturates
                 applied[j] = min(max(o_req[i, j], 0.0), tmax[j])
             record(plant, cables, X, V, applied, rec, i, rk4)
+            if s_cat:
+                for j in range(m):
+                    s_rest[j] = o_rest[i, j]
             o_res[i] = residual_norm(W, o_U[i], applied)
             ep = 0.0
             for a in range(3):
