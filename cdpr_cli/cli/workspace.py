@@ -274,9 +274,15 @@ def _report(name: str, wmap: Any, settings: Any, written: Path, figures: list[Pa
         f"+-{wmap.tolerance:.3g}",
     ]
     if wmap.sag_aware:
-        lines.append("catenary cables: the force directions are those of the sagging cables at "
-                     "their static (bvls) tensions, iterated to a fixed point; anchor tensions "
+        at = ("their static (bvls) tensions" if wmap.margin_criterion == "wrench_feasible"
+              else "the (bvls) tensions of each corner's wrench")
+        lines.append(f"catenary cables: the force directions are those of the sagging cables at "
+                     f"{at}, iterated to a fixed point; anchor tensions "
                      f"<= max; {wmap.sag_unconverged:,} poses did not converge (infeasible)")
+    if wmap.sags:
+        from cdpr_cli.workspace.grid import CHORD_NOTICES
+
+        lines += [CHORD_NOTICES[p] for p in wmap.parts if p in CHORD_NOTICES]
     if extra and "velocity_box" in extra:
         def fmt(v: Any) -> str:
             return "0" if v is None else ", ".join(f"{x:.4g}" for x in v)

@@ -35,6 +35,15 @@ platform points and poses shifted to it, moments ``M_O - r x F``): a linear chan
 wrench coordinates, which leaves the verdict unchanged but gives the margin's moments
 about the centre of mass. With a ``wrench_box`` and an offset centre of mass every
 acceleration corner is enumerated (up to 64 x 8).
+
+Catenary cables (``robot.cable_model: catenary``). Each corner's wrench is checked as
+the sag-aware ``wrench_feasible`` checks the static one (:mod:`cdpr_cli.workspace.sag`):
+the tensions that produce that corner's wrench and the sagging cables' directions are
+iterated to their fixed point, and the margin of the folded box is taken through that
+fixed point's wrench matrix (the box's own corners lean the cables a little
+differently: second order for small boxes). A heavier corner wrench tightens the
+cables, so each corner has its own directions. The anchor tensions must stay below the
+bounds too, and a corner whose fixed point does not converge counts as infeasible.
 """
 
 from __future__ import annotations
@@ -110,19 +119,27 @@ class DynamicBoxes:
 
     def margin(self, poses: ArrayLike, robot: WorkspaceRobot,
                half_widths: ArrayLike | None = None) -> MarginResult:
-        """Smallest capacity margin (N, scaled) over the corners, per pose (N, 6)."""
+        """Smallest capacity margin (N, scaled) over the corners, per pose (N, 6); on
+        catenary cables a :class:`~cdpr_cli.workspace.sag.SagMargin` (converged: at every
+        corner; sag and lean: the largest over the corners)."""
         from cdpr_cli.workspace.path import required_wrenches
+        from cdpr_cli.workspace.sag import SagMargin, sag_capacity_margin
 
         P = np.ascontiguousarray(np.asarray(poses, dtype=np.float64).reshape(-1, 6))
         n = P.shape[0]
         v_corners, a_corners, box = self.plan(robot, half_widths)
         h = np.zeros(6) if half_widths is None else np.asarray(half_widths, float)
         about_com = robot.com_offset and not np.any(h)
+        if robot.sags and about_com:
+            raise ValueError("dynamic_feasible on catenary cables with the centre of mass "
+                             "off the platform origin is not modelled")
         kernel_robot, kernel_poses, arm = robot, P, np.zeros((n, 3))
         if about_com:
             kernel_robot, kernel_poses, arm = _about_com(robot, P)
         margin = np.full(n, np.inf)
         rank = np.zeros(n, dtype=np.bool_)
+        converged = np.ones(n, dtype=np.bool_)
+        sag, lean = np.zeros(n), np.zeros(n)
         for v in v_corners:
             for a in a_corners:
                 U = required_wrenches(robot, np.broadcast_to(v, (n, 6)),
@@ -130,9 +147,17 @@ class DynamicBoxes:
                 if about_com:
                     U = U.copy()
                     U[:, 3:] -= np.cross(arm, U[:, :3])  # M_G = M_O - r x F
-                res = capacity_margin(kernel_poses, kernel_robot, U, box)
+                if robot.sags:  # the sagging cables' directions at this corner's tensions
+                    sres = sag_capacity_margin(P, robot, U, box)
+                    converged &= sres.converged
+                    sag, lean = np.maximum(sag, sres.sag_max), np.maximum(lean, sres.lean_max)
+                    res: MarginResult = sres
+                else:
+                    res = capacity_margin(kernel_poses, kernel_robot, U, box)
                 margin = np.minimum(margin, res.margin)
                 rank |= res.rank_deficient
+        if robot.sags:
+            return SagMargin(margin, rank, robot.moment_length, sag, lean, converged)
         return MarginResult(margin, rank, robot.moment_length)
 
 

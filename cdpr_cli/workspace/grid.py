@@ -36,6 +36,19 @@ Criterion = Literal["wrench_feasible", "wrench_closure", "dynamic_feasible",
                     "interference_free"]
 CRITERIA: tuple[str, ...] = ("wrench_feasible", "wrench_closure", "dynamic_feasible",
                              "interference_free")
+CHORD_NOTICES: dict[str, str] = {
+    "wrench_closure": (
+        "catenary cables: wrench closure uses the chords. Closure asks for every wrench, so "
+        "for tensions without bound, and a sagging cable's platform-end force leans from its "
+        "chord by at most about w L / (2 T) rad (w its weight per length, L its length, T its "
+        "tension), which vanishes as T grows: the sagging cables' closure is the chords'"),
+    "interference_free": (
+        "catenary cables: interference is checked on the chords; each cable hangs below its "
+        "chord by its sag (cdpr kinematics --pose reports it at the static tensions), so a "
+        "clearance smaller than the sag is not conclusive"),
+}
+"""What the ``wrench_closure`` and ``interference_free`` criteria tell the user on catenary
+cables, which they treat as straight (see ``docs/analyses.md``, *Sagging cables*)."""
 GRID_KINDS: tuple[str, ...] = ("cells", "nodes")
 """``cells``: cell centres (the default); ``nodes``: cell corners, bounds included."""
 
@@ -209,8 +222,12 @@ class WorkspaceMap:
         With ``dynamic_feasible``: the half-widths of the boxes (m/s, rad/s; m/s^2,
         rad/s^2).
     sag_aware : bool
-        ``wrench_feasible`` of catenary cables: the force directions of the sagging cables
-        at their static tensions (:mod:`cdpr_cli.workspace.sag`).
+        ``wrench_feasible`` or ``dynamic_feasible`` of catenary cables: the force
+        directions of the sagging cables at the tensions of the required wrench(es)
+        (:mod:`cdpr_cli.workspace.sag`).
+    sags : bool
+        The robot's cables are catenaries (``wrench_closure`` and ``interference_free``
+        still use the chords: see :data:`CHORD_NOTICES`).
     sag_unconverged : int
         Poses where the tension-direction fixed point did not converge (infeasible).
     """
@@ -232,6 +249,7 @@ class WorkspaceMap:
     acceleration_box: FloatArray | None = None
     sag_aware: bool = False
     sag_unconverged: int = 0
+    sags: bool = False
 
     @property
     def parts(self) -> tuple[str, ...]:
@@ -434,6 +452,8 @@ def compute_map(
                     res = closure_margin(poses, robot)
                 elif dyn is not None:
                     res = dyn.margin(poses, robot, h)
+                    if robot.sags:  # a SagMargin: every corner's fixed point
+                        unconverged += int(np.count_nonzero(~res.converged))  # type: ignore[attr-defined]
                 elif robot.sags:  # catenary cables: directions of the sagging cables
                     from cdpr_cli.workspace.sag import sag_capacity_margin
 
@@ -479,6 +499,7 @@ def compute_map(
         interference=None if codes is None else codes.reshape(shape),
         velocity_box=None if dyn is None else dyn.plan_inputs()[0],
         acceleration_box=None if dyn is None else dyn.plan_inputs()[1],
-        sag_aware=wrench == "wrench_feasible" and robot.sags,
+        sag_aware=wrench in ("wrench_feasible", "dynamic_feasible") and robot.sags,
+        sags=robot.sags,
         sag_unconverged=unconverged,
     )

@@ -149,7 +149,9 @@ def check_poses(
     wrenches: ArrayLike,
     half_widths: ArrayLike | None = None,
 ) -> PathCheck:
-    """Capacity margin of required wrenches at given poses.
+    """Capacity margin of required wrenches at given poses (sag-aware on catenary cables:
+    :func:`cdpr_cli.workspace.sag.sag_capacity_margin`, each sample's directions those of
+    the sagging cables at the tensions that produce its wrench).
 
     Parameters
     ----------
@@ -164,12 +166,24 @@ def check_poses(
     half_widths : (6,) array, optional
         Box around each wrench, N and N m.
     """
-    from cdpr_cli.workspace.margin import capacity_margin
+    from cdpr_cli.workspace.margin import MarginResult, capacity_margin
 
     h = np.zeros(6) if half_widths is None else np.abs(np.asarray(half_widths, float).reshape(6))
     P = np.ascontiguousarray(np.asarray(poses, dtype=np.float64).reshape(-1, 6))
     U = np.ascontiguousarray(np.asarray(wrenches, dtype=np.float64).reshape(-1, 6))
-    res = capacity_margin(P, robot, U, h)
+    if robot.sags:  # catenary cables: the sagging cables' directions at their tensions
+        from cdpr_cli.workspace.sag import sag_capacity_margin
+
+        finite = np.all(np.isfinite(P), axis=1) & np.all(np.isfinite(U), axis=1)
+        m_all = np.full(P.shape[0], np.nan)
+        rank = np.zeros(P.shape[0], dtype=np.bool_)
+        if np.any(finite):
+            sres = sag_capacity_margin(P[finite], robot, U[finite], h)
+            m_all[finite] = sres.margin
+            rank[finite] = sres.rank_deficient
+        res = MarginResult(m_all, rank, robot.moment_length)
+    else:
+        res = capacity_margin(P, robot, U, h)
     # NaN/inf never compares below a facet offset, so the kernel could call it feasible:
     # a pose or wrench that is not finite is never feasible (margin NaN -> margin >= 0 False)
     margin = np.where(np.all(np.isfinite(P), axis=1) & np.all(np.isfinite(U), axis=1),

@@ -13,7 +13,11 @@ concerns, not an error: a user may study an infeasible path on purpose.
   beyond);
 - the reference path making cables collide (with each other closer than
   ``robot.cable_diameter``, with the platform, with ``environment.obstacles``), on the
-  same samples, when the scenario sets a diameter or obstacles: :func:`check_interference`.
+  same samples, when the scenario sets a diameter or obstacles: :func:`check_interference`
+  (on the chords: with catenary cables a notice says so).
+
+With catenary cables the feasibility check is sag-aware
+(:func:`cdpr_cli.workspace.path.check_poses`).
 
 The wrench-feasibility check costs C(m, 5) facets per sample (m cables): 56 with 8
 cables, 142,506 with 30, 8e12 with 1,000. Its cost is estimated first
@@ -246,6 +250,15 @@ def check_interference(loaded: LoadedScenario) -> list[Issue]:
     sc = loaded.model
     if not checks_interference(sc):
         return []
+    from cdpr_cli.plant.registry import get_cable_model
+
+    found = []
+    if get_cable_model(sc.robot.cable_model.type).sags:
+        from cdpr_cli.workspace.grid import CHORD_NOTICES
+
+        found.append(loaded.issue(("robot", "cable_model"),
+                                  "the path's " + CHORD_NOTICES["interference_free"]
+                                  .removeprefix("catenary cables: ")))
     t = sample_times(float(sc.duration), float(sc.simulation.dt))
     if t.size > MAX_SAMPLES:
         t = t[np.unique(np.linspace(0, t.size - 1, MAX_SAMPLES).round().astype(int))]
@@ -253,7 +266,7 @@ def check_interference(loaded: LoadedScenario) -> list[Issue]:
     model = InterferenceModel.from_scenario(sc)
     res = interference_of_poses(pose, model)
     if res.n_colliding == 0:
-        return []
+        return found
     i = int(np.argmax(res.code != 0))
     what = []
     for kind, a, b in collisions_at(pose[i], model)[:3]:
@@ -265,7 +278,7 @@ def check_interference(loaded: LoadedScenario) -> list[Issue]:
         else:
             what.append(f"cable {a} on obstacle {b}")
     where = ("initial", "pose") if i == 0 else ("trajectory", _segment_at(sc, float(t[i])))
-    return [loaded.issue(where, (
+    return [*found, loaded.issue(where, (
         f"the reference path makes cables collide at {res.n_colliding} of {t.size} checked "
         f"samples, first at t = {t[i]:.4g} s: {'; '.join(what)} (cables counted from 0)"))]
 
