@@ -145,6 +145,18 @@ def test_ideal_encoders_on_catenary_cables_give_the_true_pose(mu: str) -> None:
     assert np.all(arr["sensed_lengths"][0] == 0.0)  # sample 0: homed, nothing paid out yet
 
 
+def test_delayed_catenary_encoders_give_the_pose_of_their_period() -> None:
+    """delay: 2: the lengths and tensions of period k - 2 go through FK together, so the
+    estimate is the true pose of that period (the first periods: homed, the home pose)."""
+    model = load_scenario(COGIRO, [DYNEEMA, "sensing={type: encoders, resolution: 0, "
+                                   "delay: 2}", "simulation.duration=0.3"]).model
+    summary, arr = simulate_in_memory(model)
+    assert summary.status == "complete"
+    np.testing.assert_allclose(arr["measured_pose"][3:], arr["pose"][1:-2], rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(arr["measured_pose"][:3],
+                                  np.broadcast_to(model.initial.pose, (3, 6)))
+
+
 def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "cdpr_cli", *args], capture_output=True,
                           text=True, cwd=cwd, check=False)
