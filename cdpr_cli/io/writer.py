@@ -110,7 +110,8 @@ SERIES_DOCS: dict[str, str] = {
     "winch_angle": "drum angles (elastic cables only)",
     "winch_speed": "drum speeds (elastic cables only)",
     "winch_torque": "motor torques at the drum (elastic cables only)",
-    "sensed_lengths": "encoder lengths the controller read (encoder sensing only)",
+    "sensed_lengths": "encoder lengths the controller read (encoder sensing only; catenary "
+                      "cables: the unstrained lengths paid out, 0 at sample 0)",
     "min_distance": "smallest distance between the centre lines of two cables at the "
                     "recorded pose (pairs sharing an end point skipped; inf if none)",
     "closest_pair": "the two cables at that distance (N, 2)",
