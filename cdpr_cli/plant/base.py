@@ -76,6 +76,27 @@ def make_rk4_work(m: int, free: FloatArray | None = None,
 
 
 @numba.njit(cache=True, inline="always")
+def rk4_stage_into(z: FloatArray, k: FloatArray, stage: int, h: float, n: int,
+                   zs: FloatArray) -> None:
+    """RK4's state at ``stage`` (0-3) of a step of ``h`` seconds from ``z`` (n,): ``z`` itself,
+    then ``z + c h k[stage - 1]`` with ``c`` = 1/2, 1/2, 1; ``k`` (4, n) the stage rates."""
+    if stage == 0:
+        for a in range(n):
+            zs[a] = z[a]
+    else:
+        c = 1.0 if stage == 3 else 0.5
+        for a in range(n):
+            zs[a] = z[a] + c * h * k[stage - 1, a]
+
+
+@numba.njit(cache=True, inline="always")
+def rk4_finish_into(z: FloatArray, k: FloatArray, h: float, n: int) -> None:
+    """``z += h/6 (k0 + 2 k1 + 2 k2 + k3)``: the end of an RK4 step of ``h`` seconds."""
+    for a in range(n):
+        z[a] += h / 6.0 * (k[0, a] + 2.0 * k[1, a] + 2.0 * k[2, a] + k[3, a])
+
+
+@numba.njit(cache=True, inline="always")
 def rk4_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray, H: FloatArray,
              h: float, wk: Rk4Work) -> None:
     """Advance pose ``X`` (m, rad) and velocity ``V`` in place by ``h`` seconds."""

@@ -96,7 +96,7 @@ def build_cables(scenario: Scenario, plant: Plant, method: str,
     w = robot.winches
     assert w is not None  # the model validator requires winches with elastic cables
     model = robot.cable_model
-    EA = np.array([c.EA if c.EA is not None else model.EA for c in robot.cables], dtype=float)
+    EA = cable_EA(robot)
     damping = np.array([c.damping if c.damping is not None else model.damping
                         for c in robot.cables], dtype=float)
     L = cable_lengths(np.array(scenario.initial.pose, dtype=float), plant.base, plant.platform)
@@ -113,13 +113,25 @@ def build_cables(scenario: Scenario, plant: Plant, method: str,
                  float(w.coulomb_friction), float(w.coulomb_smoothing), float(w.torque_max),
                  float(w.speed_max) / r, float(w.tension_kp), kd, bool(w.locked), np.zeros(m),
                  loop, bandwidth, zeta)
-    rate = fastest_mode(cab, plant.mass)
+    require_substeps(scenario, fastest_mode(cab, plant.mass), "the elastic cables: their "
+                     "fastest mode")
+    return cab
+
+
+def cable_EA(robot: Any) -> np.ndarray:
+    """Axial stiffness EA (N) of each cable of ``robot``: its own, else the cable model's."""
+    model = robot.cable_model
+    return np.array([c.EA if c.EA is not None else model.EA for c in robot.cables], dtype=float)
+
+
+def require_substeps(scenario: Scenario, rate: float, what: str) -> None:
+    """Raise ScenarioError (at ``simulation.substeps``) unless the RK4 substep ``h`` resolves
+    the mode of ``rate`` (rad/s) by :data:`SUBSTEP_RULE`; ``what`` names the mode."""
     h = scenario.simulation.dt / scenario.simulation.substeps
     if h * rate > SUBSTEP_RULE:
         need = math.ceil(scenario.simulation.dt * rate / SUBSTEP_RULE)
         raise ScenarioError([Issue(
             scenario.name, 0, 0, "simulation.substeps",
-            f"{scenario.simulation.substeps} RK4 substeps are too few for the elastic cables: "
-            f"their fastest mode is {rate:.4g} rad/s and h * w must be <= {SUBSTEP_RULE:g}; "
-            f"use substeps >= {need} (or a smaller dt)")])
-    return cab
+            f"{scenario.simulation.substeps} RK4 substeps are too few for {what} is "
+            f"{rate:.4g} rad/s and h * w must be <= {SUBSTEP_RULE:g}; use substeps >= {need} "
+            "(or a smaller dt)")])

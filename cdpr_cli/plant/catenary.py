@@ -46,15 +46,15 @@ from numpy.typing import NDArray
 from cdpr_cli.model.catenary import OK, end_force, plane_of, tension_state
 from cdpr_cli.model.dynamics import acceleration_into
 from cdpr_cli.model.geometry import rotation_into
-from cdpr_cli.plant.base import Plant
+from cdpr_cli.plant.base import Plant, rk4_finish_into, rk4_stage_into
 from cdpr_cli.plant.elastic import Cables, lengths_rates_into
 from cdpr_cli.plant.registry import CATENARY, RIGID_BODY
 from cdpr_cli.plant.rigid_body import (
     normalise_quaternion,
-    pose_from_state_into,
+    platform_state_into,
+    platform_state_out,
     pose_of_state_into,
     rhs_given_w,
-    state_from_pose_into,
 )
 
 if TYPE_CHECKING:
@@ -100,29 +100,21 @@ def build_catenary(scenario: Scenario, plant: Plant) -> Cables:
     the straight cable's ``EA / L`` at the initial pose, an upper bound of the
     catenary's axial stiffness).
     """
-    from cdpr_cli.errors import Issue, ScenarioError
     from cdpr_cli.model.geometry import cable_lengths
-    from cdpr_cli.plant.cables import SUBSTEP_RULE
+    from cdpr_cli.plant.cables import cable_EA, require_substeps
 
     robot = scenario.robot
     model = robot.cable_model
     m = len(robot.cables)
-    EA = np.array([c.EA if c.EA is not None else model.EA for c in robot.cables], dtype=float)
+    EA = cable_EA(robot)
     g = float(np.linalg.norm(np.asarray(scenario.gravity, dtype=float)))
     mu = float(model.mass_per_length or 0.0)
     L = cable_lengths(np.array(scenario.initial.pose, dtype=float), plant.base, plant.platform)
     z = np.zeros(m)
     cab = Cables(CATENARY, EA, z.copy(), L.copy(), 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
                  0.0, True, np.full(m, mu * g))
-    rate = math.sqrt(float(np.sum(EA / L)) / plant.mass)
-    h = scenario.simulation.dt / scenario.simulation.substeps
-    if h * rate > SUBSTEP_RULE:
-        need = math.ceil(scenario.simulation.dt * rate / SUBSTEP_RULE)
-        raise ScenarioError([Issue(
-            scenario.name, 0, 0, "simulation.substeps",
-            f"{scenario.simulation.substeps} RK4 substeps are too few for the catenary "
-            f"cables: the platform's fastest mode on them is {rate:.4g} rad/s and h * w must "
-            f"be <= {SUBSTEP_RULE:g}; use substeps >= {need} (or a smaller dt)")])
+    require_substeps(scenario, math.sqrt(float(np.sum(EA / L)) / plant.mass),
+                     "the catenary cables: the platform's fastest mode on them")
     return cab
 
 
@@ -227,30 +219,16 @@ def step_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: Fl
     :func:`record_kernel`); ``tau`` is not read, ``H`` (6,) is held."""
     z, zs, k = wk.z, wk.zs, wk.kz
     rigid = plant.model == RIGID_BODY
-    if rigid:
-        state_from_pose_into(X, V, z)
-    else:
-        for a in range(6):
-            z[a] = X[a]
-            z[6 + a] = V[a]
-        z[12] = 0.0
+    platform_state_into(rigid, X, V, z)
     h = dt / substeps
     for _ in range(substeps):
-        _rhs(plant, cab, z, H, wk, k[0])
-        for stage, c in ((1, 0.5), (2, 0.5), (3, 1.0)):
-            for a in range(NP):
-                zs[a] = z[a] + c * h * k[stage - 1, a]
+        for stage in range(4):
+            rk4_stage_into(z, k, stage, h, NP, zs)
             _rhs(plant, cab, zs, H, wk, k[stage])
-        for a in range(NP):
-            z[a] += h / 6.0 * (k[0, a] + 2.0 * k[1, a] + 2.0 * k[2, a] + k[3, a])
+        rk4_finish_into(z, k, h, NP)
         if rigid:
             normalise_quaternion(z)
-    if rigid:
-        pose_from_state_into(z, X, V, wk.R)
-    else:
-        for a in range(6):
-            X[a] = z[a]
-            V[a] = z[6 + a]
+    platform_state_out(rigid, z, X, V, wk.R)
 
 
 @numba.njit(cache=True)

@@ -50,15 +50,15 @@ from numpy.typing import NDArray
 
 from cdpr_cli.model.dynamics import acceleration_into
 from cdpr_cli.model.geometry import cable_lengths_into, wrench_matrix_into
-from cdpr_cli.plant.base import Plant
+from cdpr_cli.plant.base import Plant, rk4_finish_into, rk4_stage_into
 from cdpr_cli.plant.registry import IDEAL, RIGID_BODY
 from cdpr_cli.plant.rigid_body import (
     angular_velocity_into,
     normalise_quaternion,
-    pose_from_state_into,
+    platform_state_into,
+    platform_state_out,
     pose_of_state_into,
     rhs_given_w,
-    state_from_pose_into,
 )
 
 FloatArray = NDArray[np.float64]
@@ -266,25 +266,13 @@ def elastic_step(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau_d:
     z, zs, k, winch = wk.z, wk.zs, wk.kz, wk.winch
     m = tau_d.shape[0]
     n = NP + 2 * m
-    if rigid:
-        state_from_pose_into(X, V, z)
-    else:
-        for a in range(6):
-            z[a] = X[a]
-            z[6 + a] = V[a]
-        z[12] = 0.0
+    platform_state_into(rigid, X, V, z)
     for i in range(2 * m):
         z[NP + i] = winch[i]
     h = dt / substeps
     for _ in range(substeps):
         for stage in range(4):
-            if stage == 0:
-                for a in range(n):
-                    zs[a] = z[a]
-            else:
-                c = 1.0 if stage == 3 else 0.5
-                for a in range(n):
-                    zs[a] = z[a] + c * h * k[stage - 1, a]
+            rk4_stage_into(z, k, stage, h, n, zs)
             dz = k[stage]
             if rigid:
                 pose_of_state_into(zs, R, pose)
@@ -310,16 +298,10 @@ def elastic_step(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau_d:
                 acceleration_into(mass, inertia, inertia_inv, gravity, W, tau, H, zs[6:12], f,
                                   dz[6:12])
                 dz[12] = 0.0
-        for a in range(n):
-            z[a] += h / 6.0 * (k[0, a] + 2.0 * k[1, a] + 2.0 * k[2, a] + k[3, a])
+        rk4_finish_into(z, k, h, n)
         if rigid:
             normalise_quaternion(z)
-    if rigid:
-        pose_from_state_into(z, X, V, wk.R)
-    else:
-        for a in range(6):
-            X[a] = z[a]
-            V[a] = z[6 + a]
+    platform_state_out(rigid, z, X, V, R)
     for i in range(2 * m):
         winch[i] = z[NP + i]
 

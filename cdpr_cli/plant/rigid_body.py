@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cdpr_cli.model.geometry import rotation_into, wrench_matrix_into
-from cdpr_cli.plant.base import Plant
+from cdpr_cli.plant.base import Plant, rk4_finish_into, rk4_stage_into
 
 FloatArray = NDArray[np.float64]
 
@@ -202,6 +202,32 @@ def pose_from_state_into(y: FloatArray, X: FloatArray, V: FloatArray, R: FloatAr
 
 
 @numba.njit(cache=True, inline="always")
+def platform_state_into(rigid: bool, X: FloatArray, V: FloatArray, z: FloatArray) -> None:
+    """The platform's part ``z[:13]`` of an integrator state: ``[x, q, v, omega]`` for the
+    rigid body (``rigid``), else ``[X, V, 0]`` (model ``paper``)."""
+    if rigid:
+        state_from_pose_into(X, V, z)
+    else:
+        for a in range(6):
+            z[a] = X[a]
+            z[6 + a] = V[a]
+        z[12] = 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def platform_state_out(rigid: bool, z: FloatArray, X: FloatArray, V: FloatArray,
+                       R: FloatArray) -> None:
+    """Pose ``X`` and rate ``V`` of the platform's part of ``z`` (:func:`platform_state_into`);
+    ``R`` (3, 3) scratch."""
+    if rigid:
+        pose_from_state_into(z, X, V, R)
+    else:
+        for a in range(6):
+            X[a] = z[a]
+            V[a] = z[6 + a]
+
+
+@numba.njit(cache=True, inline="always")
 def rigid_body_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray,
                     H: FloatArray, dt: float, substeps: int, wk: RigidWork) -> None:
     """Advance pose ``X`` (m, rad) and its derivative ``V`` by ``dt`` (s) in ``substeps``
@@ -214,18 +240,11 @@ def rigid_body_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray,
     h = dt / substeps
     for _ in range(substeps):
         for stage in range(4):
-            if stage == 0:
-                for a in range(NY):
-                    ys[a] = y[a]
-            else:
-                c = 1.0 if stage == 3 else 0.5
-                for a in range(NY):
-                    ys[a] = y[a] + c * h * k[stage - 1, a]
+            rk4_stage_into(y, k, stage, h, NY, ys)
             pose_of_state_into(ys, R, pose)
             wrench_matrix_into(pose, base, platform, W, R)
             rhs_given_w(mass, g, T, Tinv, ys, tau, H, W, R, f, k[stage])
-        for a in range(NY):
-            y[a] += h / 6.0 * (k[0, a] + 2.0 * k[1, a] + 2.0 * k[2, a] + k[3, a])
+        rk4_finish_into(y, k, h, NY)
         normalise_quaternion(y)
     pose_from_state_into(y, X, V, R)
 

@@ -190,6 +190,7 @@ def _catenary_fields(scenario: Scenario, m: int) -> tuple[bool, FloatArray, Floa
                                                           FloatArray]:
     """``(catenary, weight (m,) N/m, EA (m,) N, up (3,))`` of the scenario's cables: the
     catenary's when its cable model sags (its registry entry's ``sags``), else none."""
+    from cdpr_cli.plant.cables import cable_EA
     from cdpr_cli.plant.registry import get_cable_model
 
     robot = scenario.robot
@@ -198,7 +199,7 @@ def _catenary_fields(scenario: Scenario, m: int) -> tuple[bool, FloatArray, Floa
     g = np.asarray(scenario.gravity, dtype=float)
     gn = float(np.linalg.norm(g))
     model = robot.cable_model
-    EA = np.array([c.EA if c.EA is not None else model.EA for c in robot.cables], dtype=float)
+    EA = cable_EA(robot)
     weight = np.full(m, float(model.mass_per_length or 0.0) * gn)
     return True, weight, EA, -g / gn
 
