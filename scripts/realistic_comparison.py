@@ -8,7 +8,8 @@ Usage::
 
 It runs ``cdpr sweep run`` on ``scenarios/sweeps/realistic-case2.yaml`` and
 ``...-case3.yaml`` (metrics only; 40 cases each: SMC and CTC x BVLS and the null-space
-method x 10 seeds),
+method x 10 seeds) and on ``realistic-mpc-case2.yaml`` and ``...-case3.yaml`` (MPC, 10
+seeds each, the same seeds),
 reads their ``summary.csv``, and writes
 
 - the block between ``<!-- realistic_comparison:begin -->`` and ``...:end -->`` of
@@ -45,10 +46,9 @@ ROT = ("rmse_phi_x", "rmse_phi_y", "rmse_phi_z")
 ME_ROT = ("me_phi_x", "me_phi_y", "me_phi_z")
 
 
-SWEEPS = ("realistic-{case}",)
-"""The sweep files of each case in the table (``scenarios/sweeps/``). The MPC sweeps
-(``realistic-mpc-{case}``) are merged by the same code when added here; they are not yet:
-see docs/realistic-comparison.md."""
+SWEEPS = ("realistic-{case}", "realistic-mpc-{case}")
+"""The sweep files of each case in the table (``scenarios/sweeps/``): the controller x
+allocator grid, and MPC (no allocator) on the same seeds."""
 
 
 def run_sweeps(out: Path, jobs: int) -> None:

@@ -24,12 +24,12 @@ ROOT = Path(__file__).resolve().parents[1]
 CASE3 = ROOT / "scenarios" / "case3.yaml"
 
 
-def _mpc(overrides: list[str]) -> tuple[Any, Any]:
+def _mpc(overrides: list[str], path: Path = CASE3) -> tuple[Any, Any]:
     from cdpr_cli.controllers.mpc import make
     from cdpr_cli.sim.plan import build_plan
     from cdpr_cli.sim.runner import build_setup
 
-    plan = build_plan(load_scenario(CASE3, overrides).model)
+    plan = build_plan(load_scenario(path, overrides).model)
     setup = build_setup(plan)
     return make(plan, setup, plan.n_samples), plan
 
@@ -40,10 +40,11 @@ def test_horizon_one_without_tension_weight_is_bounded_least_squares() -> None:
     bounds, of the wrench that would zero the predicted error, weighted by the cost. The
     problem is written here (e_1 = e_0 + dt e_dot_0 + dt^2/2 u, e_dot_1 = e_dot_0 + dt u,
     u = A^-1 (W tau - Q(v) v + P) - Xdd_d) and solved by SciPy's BVLS; the weighted
-    residuals agree to 1e-6 on 200 states, most with bounds active."""
+    residuals agree to 1e-6 on 200 states, most with bounds active. (``acceleration_weight:
+    0``: no acceleration or terminal weight, the cost is the tracking error alone.)"""
     qp, qv = 1.0e6, 1.0
     mpc, plan = _mpc([f"controller={{type: mpc, horizon: 1, position_weight: {qp}, "
-                      f"velocity_weight: {qv}, tension_weight: 0}}"])
+                      f"velocity_weight: {qv}, acceleration_weight: 0, tension_weight: 0}}"])
     sc = plan.scenario
     dt = sc.simulation.dt
     mass = sc.robot.platform.mass
@@ -80,6 +81,49 @@ def test_horizon_one_without_tension_weight_is_bounded_least_squares() -> None:
         np.testing.assert_allclose(S @ tau - y, S @ ref.x - y, rtol=0, atol=1e-6 * scale)
         active += bool(np.any((ref.x <= lo + 1e-9) | (ref.x >= hi - 1e-9)))
     assert active > 100  # the bounds mattered
+
+
+def test_unconstrained_mpc_is_the_discrete_lqr() -> None:
+    """With an acceleration weight the last period carries the LQR cost-to-go, so away from
+    the bounds the MPC of any horizon is the infinite-horizon LQR of each axis's double
+    integrator: its first predicted error acceleration is ``-K [e, e_dot]`` with ``K`` from
+    SciPy's discrete Riccati solver (the textbook ``K = (R + B^T P B)^-1 B^T P A``). Case 1
+    (bounds far from its tensions), the default weights, horizon 10, 100 states; to 1e-5
+    of ``|K x|`` (the 1e-10 regularisation of the scaled Hessian and the solver's tolerance
+    leave a few 1e-6)."""
+    from scipy.linalg import solve_discrete_are
+
+    from cdpr_cli.model.geometry import wrench_matrix
+    from cdpr_cli.model.robot import robot_arrays
+
+    mpc, plan = _mpc(["controller={type: mpc, horizon: 10}"], ROOT / "scenarios" / "case1.yaml")
+    sc = plan.scenario
+    c = sc.controller
+    dt = sc.simulation.dt
+    r = robot_arrays(sc)
+    mass, I3 = sc.robot.platform.mass, r["inertia"]
+    A = np.zeros((6, 6))
+    A[:3, :3], A[3:, 3:] = mass * np.eye(3), I3
+    P = np.concatenate([mass * r["gravity"], np.zeros(3)])
+    Ad = np.array([[1.0, dt], [0.0, 1.0]])
+    Bd = np.array([[0.5 * dt * dt], [dt]])
+    Rd = np.array([[float(c.acceleration_weight)]])
+    Pd = solve_discrete_are(Ad, Bd, np.diag([float(c.position_weight),
+                                             float(c.velocity_weight)]), Rd)
+    K = np.linalg.solve(Rd + Bd.T @ Pd @ Bd, Bd.T @ Pd @ Ad)[0]  # (2,)
+    rng = np.random.default_rng(5)
+    for _ in range(100):
+        k = int(rng.integers(0, 10000))
+        e0, ed0 = rng.normal(0, 1e-4, 6), rng.normal(0, 1e-3, 6)
+        pose, vel = mpc.ref_pose[k] + e0, mpc.ref_vel[k] + ed0
+        W = wrench_matrix(pose, r["base_points"], r["platform_points"])
+        tau = np.zeros(W.shape[1])
+        assert mpc.solve(k, pose, vel, W, tau) == 0
+        w = vel[3:]
+        b = np.concatenate([np.zeros(3), np.cross(w, I3 @ w)]) - P
+        u0 = np.linalg.solve(A, W @ tau - b) - mpc.ref_acc[k]
+        want = -(K[0] * e0 + K[1] * ed0)
+        np.testing.assert_allclose(u0, want, rtol=0, atol=1e-5 * np.linalg.norm(want))
 
 
 def _cdpr(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:

@@ -39,13 +39,33 @@ FloatArray = NDArray[np.float64]
 REGULARISATION = 1e-10
 """Added to the scaled Hessian's unit diagonal: with ``lam = 0`` and more
 cables than DOF the cost is flat along W's null space, and DAQP needs it positive definite."""
-BOUND_TOL = 1e-9
-"""N: a solution within this of a bound is put on it (solver tolerance), not counted as
-outside."""
+SOLVER_TOL = 1e-6
+"""N: the applied tensions are always clipped to the step's bounds and rate limit; a solver
+answer outside them by more than this is also counted as a failed step."""
 
 
 def _vec6(v: Any) -> FloatArray:
     return np.array(list(v) if isinstance(v, tuple | list) else [float(v)] * 6, dtype=float)
+
+
+def terminal_weights(qp: FloatArray, qv: FloatArray, ra: FloatArray, dt: float
+                     ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The LQR cost-to-go of each axis: ``P`` (2, 2) solving the discrete algebraic Riccati
+    equation of ``x+ = [[1, dt], [0, 1]] x + [dt^2/2, dt] u`` with the stage cost
+    ``qp e^2 + qv e_dot^2 + ra u^2``, returned as its entries ``P11, P12, P22`` (6,) each
+    (units of ``qp``, ``qp`` s, ``qp`` s^2).
+
+    With it as the terminal weight the unconstrained MPC is that LQR for any horizon (the
+    principle of optimality); the horizon then only lets the constraints act ahead."""
+    from scipy.linalg import solve_discrete_are
+
+    A = np.array([[1.0, dt], [0.0, 1.0]])
+    B = np.array([[0.5 * dt * dt], [dt]])
+    out = np.zeros((3, 6))
+    for ax in range(6):
+        P = solve_discrete_are(A, B, np.diag([qp[ax], qv[ax]]), np.array([[ra[ax]]]))
+        out[:, ax] = P[0, 0], 0.5 * (P[0, 1] + P[1, 0]), P[1, 1]
+    return out[0], out[1], out[2]
 
 
 class Mpc:
@@ -79,7 +99,14 @@ class Mpc:
         self.solver = options.solver
         self.N = N = int(options.horizon)
         self.qp, self.qv = _vec6(options.position_weight), _vec6(options.velocity_weight)
+        self.ra = _vec6(options.acceleration_weight)
         self.lam = float(options.tension_weight)
+        # the terminal weight: the per-axis LQR cost-to-go (2, 2) of the discrete double
+        # integrator under the stage cost (see the module docstring); none when ra = 0
+        self.terminal = bool(np.all(self.ra > 0.0))
+        self.P11 = self.P12 = self.P22 = np.zeros(6)
+        if self.terminal:
+            self.P11, self.P12, self.P22 = terminal_weights(self.qp, self.qv, self.ra, float(dt))
         self.mass, self.inertia = float(mass), np.asarray(inertia, dtype=float)
         self.P = np.concatenate([mass * np.asarray(gravity, dtype=float), np.zeros(3)])
         A = np.zeros((6, 6))
@@ -98,6 +125,10 @@ class Mpc:
         a = np.where(i < j, (j - i - 0.5) * dt * dt, 0.0)  # (N, N): rows j = 1..N
         self.a = a
         self.count = (i < j).astype(float)  # sum over i < j, times dt, for the velocity
+        # stage weights of the ends of periods 1..N: the last is the terminal weight's
+        last = 0.0 if self.terminal else 1.0
+        self.wp = np.concatenate([np.tile(self.qp, N - 1), last * self.qp])
+        self.wv = np.concatenate([np.tile(self.qv, N - 1), last * self.qv])
         self.rate_dt = None if max_rate is None else float(max_rate) * dt
         self.G: FloatArray | None = None
         self.h: FloatArray | None = None
@@ -147,9 +178,25 @@ class Mpc:
         Gp = Gp[:, 0].transpose(0, 2, 1, 3).reshape(N6, Nm)
         Gv = (dt * self.count[:, None, :, None, None] * B[None, None, :, :, :])
         Gv = Gv[:, 0].transpose(0, 2, 1, 3).reshape(N6, Nm)
-        qp, qv = np.tile(self.qp, N), np.tile(self.qv, N)
+        qp, qv = self.wp, self.wv
+        fe, fv = fe.reshape(-1), fv.reshape(-1)
         H = Gp.T @ (qp[:, None] * Gp) + Gv.T @ (qv[:, None] * Gv)
-        g = Gp.T @ (qp * fe.reshape(-1)) + Gv.T @ (qv * fv.reshape(-1))
+        g = Gp.T @ (qp * fe) + Gv.T @ (qv * fv)
+        if self.terminal:
+            m = self.m
+            # the error accelerations u_j = B_j tau_j + d_j, weighted by ra (block diagonal)
+            RB = self.ra[None, :, None] * B  # (N, 6, m)
+            diag = np.arange(N)
+            H.reshape(N, m, N, m)[diag, :, diag, :] += np.einsum("jam,jan->jmn", B, RB)
+            g.reshape(N, m)[:] += np.einsum("jam,ja->jm", RB, d)
+            # x_N^T P x_N, per axis [e, e_dot] with P = [[P11, P12], [P12, P22]]
+            GpN, GvN = Gp[-6:], Gv[-6:]
+            feN, fvN = fe[-6:], fv[-6:]
+            P11, P12, P22 = self.P11[:, None], self.P12[:, None], self.P22[:, None]
+            cross = GpN.T @ (P12 * GvN)
+            H += GpN.T @ (P11 * GpN) + cross + cross.T + GvN.T @ (P22 * GvN)
+            g += GpN.T @ (self.P11 * feN + self.P12 * fvN) + GvN.T @ (self.P12 * feN
+                                                                       + self.P22 * fvN)
         if self.lam > 0.0:
             H = H + self.lam * np.eye(N * self.m)
             g = g - self.lam * np.tile(self.tau_ref, N)
@@ -186,10 +233,13 @@ class Mpc:
             status = STATUS_SOLVER_FAILED | STATUS_RESIDUAL  # counted as an infeasible step
             x = np.tile(self.prev_tau if self.prev_tau is not None else self.tau_ref, self.N)
         tau = x[:self.m]
-        near = (tau < self.lo) & (tau > self.lo - BOUND_TOL)
-        tau[near] = self.lo[near]
-        near = (tau > self.hi) & (tau < self.hi + BOUND_TOL)
-        tau[near] = self.hi[near]
+        # the applied tensions are the first step's box (bounds, and the rate limit about the
+        # previous tensions) exactly: a solver answer outside it by its tolerance is put on
+        # it; one outside by more than SOLVER_TOL is a failed step
+        lo0, hi0 = lb[:self.m], ub[:self.m]
+        if not status and (np.any(tau < lo0 - SOLVER_TOL) or np.any(tau > hi0 + SOLVER_TOL)):
+            status = STATUS_SOLVER_FAILED | STATUS_RESIDUAL
+        tau = np.minimum(np.maximum(tau, lo0), hi0)
         out[:] = tau
         self.prev_tau = tau.copy()
         self.warm = np.concatenate([x[self.m:], x[-self.m:]])  # shifted by one period

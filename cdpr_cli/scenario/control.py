@@ -188,6 +188,12 @@ class MpcController(_Model):
         Qp, weight of the squared pose error at each predicted period (1/m^2, 1/rad^2), > 0.
     velocity_weight : float or Vec6
         Qv, weight of the squared rate error (s^2/m^2, s^2/rad^2), >= 0.
+    acceleration_weight : float or Vec6
+        Ra, weight of the squared predicted error acceleration at each period (s^4/m^2,
+        s^4/rad^2), >= 0. When > 0 the last period is weighted by the LQR cost-to-go of
+        (Qp, Qv, Ra), so the unconstrained MPC is that LQR: per axis, roughly
+        ``e_dd = -sqrt(Qp/Ra) e - sqrt(Qv/Ra + 2 sqrt(Qp/Ra)) e_dot``. 0: no acceleration
+        or terminal weight (a pure tracking cost over the horizon, the earlier design).
     tension_weight : float
         lam, weight of ``|tau - tau_ref|^2`` (1/N^2), >= 0; ``tau_ref`` is the allocator's
         reference tension.
@@ -200,10 +206,13 @@ class MpcController(_Model):
 
     type: Literal["mpc"]
     horizon: Annotated[int, Field(ge=1, le=100)] = 10
-    # chosen on case 1 (docs/sensing-control.md): with a 10 ms horizon the position term
-    # matters only at (2 / (dt N))^2 = 4e4 times the velocity weight or more
-    position_weight: PosScalarOr6 = 1.0e6
-    velocity_weight: NonNegFloat | PosVec6 = 1.0
+    # an LQR with Ra = 1: Qp = w^4, Qv = 2 w^2 place each axis's closed-loop poles at
+    # critical damping, w = 50 rad/s (docs/sensing-control.md: twice the CTC baseline's
+    # 24.5 rad/s, and 1/20 of the 1 kHz control rate, so that a 1 ms sensor delay costs
+    # 0.05 rad of phase)
+    position_weight: PosScalarOr6 = 6.25e6
+    velocity_weight: NonNegFloat | PosVec6 = 5.0e3
+    acceleration_weight: NonNegFloat | PosVec6 = 1.0
     tension_weight: NonNegFloat = 0.0
     solver: Annotated[str, AfterValidator(_qp_solver)] = "daqp"
     model: Annotated[str, AfterValidator(_plant_model)] | None = None
