@@ -170,3 +170,63 @@ def test_bad_mpc_blocks_are_located(override: str, where: str) -> None:
     with pytest.raises(ScenarioError) as info:
         load_scenario(CASE3, [override])
     assert any(i.path.startswith(where) for i in info.value.issues), info.value.issues
+
+
+REALISTIC = ["simulation.model=rigid_body", "robot.cable_model={type: elastic}",
+             "robot.winches={tension_loop: cascaded}", "simulation.substeps=12",
+             "sensing={type: ekf, resolution: 1.0e-6, delay: 1}"]
+"""The realistic robot of scenarios/sweeps/realistic-case3.yaml."""
+
+
+def _run_case3(tmp_path: Path, sets: list[str]) -> tuple[str, Any, dict[str, Any]]:
+    """``cdpr run`` case 3 with ``sets``: the file's status, requested tensions, metrics."""
+    args = [a for s in sets for a in ("--set", s)]
+    out = tmp_path / "mpc.h5"
+    proc = _cdpr("run", str(CASE3), *args, "-o", str(out), cwd=tmp_path)
+    assert proc.returncode in (0, 1), proc.stderr
+    if not out.exists():  # a run that does not complete is saved beside the output
+        out = next(tmp_path.glob("mpc*.h5"))
+    with h5py.File(out) as f:
+        metrics = {k: f[f"metrics/{k}"][()] for k in f["metrics"]}
+        return str(f.attrs["status"]), f["tension/requested"][:], metrics
+
+
+@pytest.mark.slow
+def test_rate_limited_mpc_does_not_diverge(tmp_path: Path) -> None:
+    """Through the CLI: case 3 (rigid body) with the allocator's ``max_rate: 2000`` N/s
+    (2 N per 1 ms step), MPC with its default weights, 1.5 s: it completes, every step's
+    tensions are within the bounds and within 2 N of the previous step's (the limit binds),
+    and it tracks to 1e-4 m and rad RMSE (SMC + BVLS on the whole case: 1.3e-3 m). The pure
+    tracking cost (``acceleration_weight: 0``, the earlier default weights) diverges here
+    within 1 s: the limit cuts the deadbeat-like steps that cost asks for."""
+    sets = ["simulation.model=rigid_body", "simulation.duration=1.5",
+            "allocator={method: bvls, max_rate: 2000}"]
+    status, tau, m = _run_case3(tmp_path, [*sets, "controller={type: mpc, horizon: 10}"])
+    assert status == "complete"
+    assert tau.min() >= 0.0 and tau.max() <= 200.0
+    step = np.max(np.abs(np.diff(tau, axis=0)))
+    assert 0.99 * 2.0 <= step <= 2.0 + 1e-9
+    assert int(m["infeasible_steps"]) == 0 and int(m["bound_violations"]) == 0
+    assert np.max(m["rmse"]) < 1e-4
+    old = ("controller={type: mpc, horizon: 10, position_weight: 1.0e6, velocity_weight: 1, "
+           "acceleration_weight: 0}")
+    (tmp_path / "old").mkdir()
+    status, _, _ = _run_case3(tmp_path / "old", [*sets, old])
+    assert status == "diverged"
+
+
+@pytest.mark.slow
+def test_mpc_on_the_realistic_robot(tmp_path: Path) -> None:
+    """Through the CLI: case 3 on the realistic robot (rigid body, elastic cables with the
+    cascaded winch loop, encoders through the EKF, 1 ms sensor delay) with MPC's default
+    weights and a 2 kN/s rate limit, 1 s: it completes, within the bounds and the rate limit
+    on every step, with position and angle RMSE below 1e-4 m and rad (SMC + BVLS on the
+    whole case on this robot: 1.6e-3 m, 6.7e-4 rad, docs/realistic-comparison.md)."""
+    sets = [*REALISTIC, "simulation.duration=1", "allocator={method: bvls, max_rate: 2000}",
+            "controller={type: mpc, horizon: 10}"]
+    status, tau, m = _run_case3(tmp_path, sets)
+    assert status == "complete"
+    assert tau.min() >= 0.0 and tau.max() <= 200.0
+    assert np.max(np.abs(np.diff(tau, axis=0))) <= 2.0 + 1e-9
+    assert int(m["infeasible_steps"]) == 0 and int(m["bound_violations"]) == 0
+    assert np.max(m["rmse"]) < 1e-4

@@ -37,7 +37,9 @@ def static_tensions(scenario: Scenario, plant: Plant, method: str,
     U = np.zeros(6)
     U[:3] = -plant.mass * plant.gravity
     lo, hi = scenario.robot.tension.bounds(len(plant.base))
-    res = allocate_batch(method, W[None], U[None], lo, hi, **options)
+    # one problem, with no step before it: the allocator's rate limit does not apply
+    single = {k: v for k, v in options.items() if k != "max_rate"}
+    res = allocate_batch(method, W[None], U[None], lo, hi, **single)
     return np.clip(res.tension[0], 0.0, np.array(hi, dtype=float))
 
 
