@@ -6,7 +6,7 @@ Usage::
     OPENBLAS_NUM_THREADS=1 python benchmarks/bench_mpc.py [--quick] [--json benchmarks/out/mpc.json]
 
 1. Speed: ``scenarios/case1.yaml`` for 5 s (5,001 steps) with ``controller: {type: mpc,
-   horizon: 10, position_weight: 1e6, velocity_weight: 1}``, solver DAQP and OSQP, steps
+   horizon: 10}`` (the default weights), solver DAQP and OSQP, steps
    per second of the thread's CPU time (``time.thread_time``: the time it had a core; the
    machine is shared) and per wall-clock second; SMC + BVLS (compiled) in the same run.
    Medians and min-max over interleaved repeats.
@@ -33,7 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_core import NullSink, machine
 
 ROOT = Path(__file__).resolve().parents[1]
-MPC = "controller={type: mpc, horizon: 10, position_weight: 1.0e6, velocity_weight: 1%s}"
+MPC = "controller={type: mpc, horizon: 10%s}"
 
 
 def _load(path: str, *overrides: str) -> Any:

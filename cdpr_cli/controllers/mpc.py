@@ -16,8 +16,18 @@ dt e_dd_j``.
 
 QP over ``tau_0 .. tau_N-1`` (m N values)::
 
-    min  sum_j=1..N  e_j^T Qp e_j + e_dot_j^T Qv e_dot_j  +  lam sum_j |tau_j - tau_ref|^2
+    min  sum_j=1..N-1 (e_j^T Qp e_j + e_dot_j^T Qv e_dot_j)  +  x_N^T P x_N
+         + sum_j=0..N-1 u_j^T Ra u_j  +  lam sum_j |tau_j - tau_ref|^2
     s.t. lo <= tau_j <= hi,   |tau_j - tau_j-1| <= max_rate dt  (when the allocator has one)
+
+with ``u_j = e_dd_j`` the predicted error acceleration and ``P`` per axis the LQR cost-to-go
+of the double integrator under ``(Qp, Qv, Ra)`` (:func:`terminal_weights`): away from the
+bounds the MPC is then that LQR whatever the horizon, a loop of chosen bandwidth; the
+horizon lets the bounds and the rate limit act ahead. With ``Ra = 0`` there is no ``u`` or
+terminal term and the last period is weighted by ``Qp, Qv`` like the others: a pure
+tracking cost, which with a short horizon makes a near-deadbeat, high-gain loop (it
+diverges under a 2 kN/s rate limit). The applied ``tau_0`` is clipped to the first step's
+bounds and rate limit (the solver's tolerance).
 
 solved by qpsolvers (DAQP or OSQP), warm-started from the previous solution shifted by one
 period; ``tau_0`` is applied. It runs at Python level, between the compiled loop's

@@ -193,7 +193,8 @@ class MpcController(_Model):
         s^4/rad^2), >= 0. When > 0 the last period is weighted by the LQR cost-to-go of
         (Qp, Qv, Ra), so the unconstrained MPC is that LQR: per axis, roughly
         ``e_dd = -sqrt(Qp/Ra) e - sqrt(Qv/Ra + 2 sqrt(Qp/Ra)) e_dot``. 0: no acceleration
-        or terminal weight (a pure tracking cost over the horizon, the earlier design).
+        or terminal weight, the cost is the tracking error over the horizon alone (a
+        high-gain loop, not robust to rate limits or delay).
     tension_weight : float
         lam, weight of ``|tau - tau_ref|^2`` (1/N^2), >= 0; ``tau_ref`` is the allocator's
         reference tension.
