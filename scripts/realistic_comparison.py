@@ -19,9 +19,9 @@ reads their ``summary.csv``, and writes
   tensions left the bounds;
 - ``docs/figures/realistic-comparison.png``: those RMSEs per seed, one panel per case
   and quantity;
-- the block ``realistic_slack``: case 2 with SMC, BVLS and the null-space method, with
-  elastic and with ideal cables (all else as in the sweep, scenario seed 0), and how
-  often a cable is asked for less than 1 N.
+- the block ``realistic_slack``: case 2 with SMC + BVLS, SMC + the null-space method and
+  MPC, with elastic and with ideal cables (all else as in the sweep, scenario seed 0), and
+  how often a cable is asked for less than 1 N.
 """
 
 from __future__ import annotations
@@ -147,22 +147,27 @@ IDEAL = ["robot.cable_model={type: ideal}", "robot.winches=null", "simulation.su
 
 
 def slack_table() -> str:
-    """Case 2, SMC, the sweep's first seed's scenario seed 0: BVLS and the null-space method
-    with elastic and with ideal cables (all else realistic), and how often a cable is asked
-    for less than 1 N (a slack cable on a winch)."""
+    """Case 2, the sweep's first seed's scenario seed 0: SMC with BVLS and with the
+    null-space method, and MPC, each with elastic and with ideal cables (all else
+    realistic), and how often a cable is asked for less than 1 N (a slack cable on a
+    winch)."""
     from cdpr_cli.scenario.loader import load_scenario
     from cdpr_cli.sim.runner import simulate_in_memory
 
-    lines = ["| allocator | cables | RMSE angle (rad) | max angle error (rad) | samples with a "
-             "cable asked < 1 N | smallest request (N) |", "|---|---|---:|---:|---:|---:|"]
-    for alloc in ("bvls", "nullspace"):
+    lines = ["| controller + allocator | cables | RMSE angle (rad) | max angle error (rad) | "
+             "samples with a cable asked < 1 N | smallest request (N) |",
+             "|---|---|---:|---:|---:|---:|"]
+    runs = (("SMC + BVLS", ["allocator.method=bvls"]),
+            ("SMC + null-space", ["allocator.method=nullspace"]),
+            ("MPC", ["controller={type: mpc, horizon: 10}"]))
+    for name, sets in runs:
         for cables, extra in (("elastic", []), ("ideal", IDEAL)):
             sc = load_scenario(ROOT / "scenarios" / "case2.yaml",
-                               [*REALISTIC, f"allocator.method={alloc}", *extra]).model
+                               [*REALISTIC, *sets, *extra]).model
             summary, arr = simulate_in_memory(sc)
             req = arr["tension_requested"]
             err = np.abs(arr["pose"] - arr["reference_pose"])[:, 3:].max(axis=1)
-            lines.append(f"| {alloc} | {cables} | {np.max(summary.metrics['rmse'][3:]):.2e} | "
+            lines.append(f"| {name} | {cables} | {np.max(summary.metrics['rmse'][3:]):.2e} | "
                          f"{err.max():.2e} | {np.mean(req.min(axis=1) < 1.0):.1%} | "
                          f"{req.min():.1f} |")
     return "\n".join(lines)

@@ -29,7 +29,7 @@ tracking cost, which with a short horizon makes a near-deadbeat, high-gain loop 
 diverges under a 2 kN/s rate limit). The applied ``tau_0`` is clipped to the first step's
 bounds and rate limit (the solver's tolerance).
 
-solved by qpsolvers (DAQP or OSQP), warm-started from the previous solution shifted by one
+It is solved by qpsolvers (DAQP or OSQP), warm-started from the previous solution shifted by one
 period; ``tau_0`` is applied. It runs at Python level, between the compiled loop's
 ``control`` and ``apply`` halves (as the Python-level allocators do).
 """
