@@ -132,14 +132,14 @@ def _cdpr(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("rate", [None, 20000.0])
+@pytest.mark.parametrize("rate", [None, 2000.0])
 def test_tensions_respect_bounds_and_rate_every_step(tmp_path: Path, rate: float | None) -> None:
     """Through the CLI: case 3 (rigid body) with MPC, horizon 10, up to t = 7 s (the 40 N
     push from 6 s drives cables to their bounds): every requested tension is within
-    [0, 200] N, and with the allocator's ``max_rate`` (20 kN/s: 20 N per step, which the
-    push makes bind) every step within rate x dt."""
+    [0, 200] N, and with the allocator's ``max_rate`` (2 kN/s: 2 N per step, which binds)
+    every step within rate x dt."""
     sets = ["simulation.model=rigid_body", "simulation.duration=7",
-            "controller={type: mpc, horizon: 10, position_weight: 1.0e6, velocity_weight: 1}"]
+            "controller={type: mpc, horizon: 10}"]
     if rate is not None:
         sets.append(f"allocator={{method: bvls, max_rate: {rate}}}")
     args = [a for s in sets for a in ("--set", s)]
