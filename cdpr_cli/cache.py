@@ -1,5 +1,6 @@
-"""What this machine has compiled: the last compile time of each kind of kernel, kept
-beside numba's cache folder so that the compile notice can say how long to expect."""
+"""What this machine has compiled: the last compile time of each kind of kernel, kept in
+numba's cache folder so that the compile notice can say how long to expect (a folder set
+by the user through ``NUMBA_CACHE_DIR`` is the only place written)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from pathlib import Path
 
 
 def _times_file() -> Path:
-    return Path(os.environ["NUMBA_CACHE_DIR"]).parent / "compile-times.json"
+    return Path(os.environ["NUMBA_CACHE_DIR"]) / "compile-times.json"
 
 
 def compile_times() -> dict[str, float]:

@@ -248,11 +248,12 @@ def test_ctrl_c_ends_simulate_cleanly() -> None:
         if done > 0 and len(calls) == 2:
             os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C, as a notebook's interrupt sends
 
+    before = signal.getsignal(signal.SIGINT)  # Python's default, or a test runner's own
     run = cdpr.simulate(s, progress=interrupt_after_first_chunk)
     assert run.status == "interrupted"
     assert 0 < run.n_samples < run.n_planned == 60_001
     assert run.pose.shape == (run.n_samples, 6) and run.time[-1] < 60.0
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    assert signal.getsignal(signal.SIGINT) is before  # restored
 
 
 def test_ctrl_c_saves_the_run_file(tmp_path: Path) -> None:
