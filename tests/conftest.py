@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import tempfile
 from pathlib import Path
 
@@ -18,6 +19,14 @@ ROOT = Path(__file__).resolve().parents[1]
 if "NUMBA_CACHE_DIR" not in os.environ and "XDG_CACHE_HOME" not in os.environ:
     os.environ["XDG_CACHE_HOME"] = os.path.join(tempfile.gettempdir(),
                                                 f"cdpr-tests-{os.getuid()}")
+
+# pytest-xdist's workers ignore SIGINT, and a child process inherits an ignored signal: the
+# tests that press Ctrl-C on a child `cdpr` need Python's own handler back in the worker.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    try:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    except ValueError:  # not the main thread: nothing to restore here
+        pass
 SCENARIOS = ROOT / "scenarios"
 
 

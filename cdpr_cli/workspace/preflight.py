@@ -158,20 +158,7 @@ def check_path(loaded: LoadedScenario) -> list[Issue]:
                                                                                   U[rest]])
         i = done
     margin = np.concatenate(margins)
-    bad = ~np.concatenate(feasible) | ~np.isfinite(margin)
-    if bad[0]:
-        found.append(loaded.issue(("initial", "pose"), (
-            f"the initial pose is not wrench-feasible: tensions within the bounds cannot hold "
-            f"the platform there (capacity margin {margin[0]:.3g} N)")))
-    if np.any(bad[1:]):
-        i = 1 + int(np.argmax(bad[1:]))
-        k = _segment_at(sc, float(t[i]))
-        found.append(loaded.issue(("trajectory", k), (
-            f"the reference path is not wrench-feasible at {int(np.sum(bad))} of {t.size} "
-            f"checked samples, first at t = {t[i]:.4g} s (smallest capacity margin "
-            f"{np.nanmin(margin):.3g} N): the cables cannot produce the wrench it needs "
-            "and tracking will fail there")))
-    return found
+    return found + _feasibility_issues(loaded, t, margin, ~np.concatenate(feasible))
 
 
 def _reduced_feasibility(loaded: LoadedScenario, t: Any, pose: Any, vel: Any,
@@ -196,14 +183,16 @@ def _reduced_feasibility(loaded: LoadedScenario, t: Any, pose: Any, vel: Any,
     return _feasibility_issues(loaded, t, margin)
 
 
-def _feasibility_issues(loaded: LoadedScenario, t: Any, margin: Any) -> list[Issue]:
+def _feasibility_issues(loaded: LoadedScenario, t: Any, margin: Any,
+                        infeasible: Any = None) -> list[Issue]:
     """The initial pose's and the path's verdicts from the capacity margins (N) of the
-    samples at times ``t`` (s)."""
+    samples at times ``t`` (s); a sample fails where its margin is negative or not finite,
+    or where ``infeasible`` (a bool per sample, when given) says so."""
     import numpy as np
 
     sc = loaded.model
     found = []
-    bad = ~np.isfinite(margin) | (margin < 0.0)
+    bad = ~np.isfinite(margin) | (margin < 0.0 if infeasible is None else infeasible)
     if bad[0]:
         found.append(loaded.issue(("initial", "pose"), (
             f"the initial pose is not wrench-feasible: tensions within the bounds cannot hold "
@@ -214,7 +203,7 @@ def _feasibility_issues(loaded: LoadedScenario, t: Any, margin: Any) -> list[Iss
         found.append(loaded.issue(("trajectory", k), (
             f"the reference path is not wrench-feasible at {int(np.sum(bad))} of {t.size} "
             f"checked samples, first at t = {t[i]:.4g} s (smallest capacity margin "
-            f"{np.min(margin):.3g} N): the cables cannot produce the wrench it needs "
+            f"{np.nanmin(margin):.3g} N): the cables cannot produce the wrench it needs "
             "and tracking will fail there")))
     return found
 
