@@ -28,7 +28,8 @@ at h w = 1, 0.14 % at 0.5, a tenth of the default cable damping's ~12 % per cycl
 
 def static_tensions(scenario: Scenario, plant: Plant, method: str,
                     options: dict[str, Any]) -> np.ndarray:
-    """Tensions (m,) in N the allocator gives for ``-P`` at ``initial.pose``, clipped to bounds."""
+    """Tensions (m,) in N the allocator gives for ``-P`` at ``initial.pose``, clipped to bounds
+    (the free rows of a motion pattern: the joint carries the others)."""
     from cdpr_cli.allocation.batch import allocate_batch
     from cdpr_cli.model.geometry import wrench_matrix
 
@@ -36,6 +37,8 @@ def static_tensions(scenario: Scenario, plant: Plant, method: str,
     W = wrench_matrix(pose, plant.base, plant.platform)
     U = np.zeros(6)
     U[:3] = -plant.mass * plant.gravity
+    free = list(scenario.robot.motion.pattern().free)  # a motion pattern's rows only
+    W, U = W[free], U[free]
     lo, hi = scenario.robot.tension.bounds(len(plant.base))
     res = allocate_batch(method, W[None], U[None], lo, hi, **options)
     return np.clip(res.tension[0], 0.0, np.array(hi, dtype=float))
@@ -65,6 +68,8 @@ def platform_mode(scenario: Scenario, plant: Plant, stiffness: np.ndarray) -> fl
     M = np.zeros((6, 6))
     M[:3, :3] = plant.mass * np.eye(3)
     M[3:, 3:] = R @ plant.inertia @ R.T
+    free = list(scenario.robot.motion.pattern().free)  # a motion pattern's free rows
+    K, M = K[np.ix_(free, free)], M[np.ix_(free, free)]
     return float(np.sqrt(np.max(scipy.linalg.eigh(K, M, eigvals_only=True))))
 
 

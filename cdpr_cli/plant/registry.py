@@ -36,11 +36,19 @@ class PlantSpec(Entry):
         Whether a centre of mass off the platform origin and swivel pulleys are modelled.
     work : str
         ``"module:function"`` making the step's scratch space for ``m`` cables.
+    pattern_kernel : str
+        ``"module:function"`` of the step on a motion pattern other than ``3R3T``
+        (:mod:`cdpr_cli.plant.restricted`).
+    spherical_kernel : str
+        The step on a pattern with three free rotations (``3R``), when it differs from
+        ``pattern_kernel``.
     """
 
     code: int = PAPER
     models_offsets: bool = True
     work: str = "cdpr_cli.plant.base:make_rk4_work"
+    pattern_kernel: str = "cdpr_cli.plant.restricted:kernel"
+    spherical_kernel: str = ""
 
 
 @dataclass(frozen=True)
@@ -68,6 +76,10 @@ class CableModelSpec(Entry):
     work : str
         ``"module:function"`` making the scratch space of its ``step`` (empty: the
         dynamics model's).
+    pattern_step, pattern_record : str
+        The ``step`` and ``record`` of a cable model that replaces the plant step, on a
+        motion pattern other than ``3R3T`` (:mod:`cdpr_cli.plant.restricted`); empty
+        ``pattern_step`` with a ``step``: not modelled on n DOF (refused by the scenario).
     """
 
     code: int = IDEAL
@@ -78,6 +90,13 @@ class CableModelSpec(Entry):
     has_winches: bool = False
     models_offsets: bool = True
     work: str = ""
+    pattern_step: str = ""
+    pattern_record: str = ""
+
+    @property
+    def on_patterns(self) -> bool:
+        """Whether the model runs on a motion pattern other than ``3R3T``."""
+        return not self.step or bool(self.pattern_step)
 
 
 _P = "cdpr_cli.plant."
@@ -99,7 +118,9 @@ CABLE_MODELS: Registry[CableModelSpec] = Registry("cable model", [
                    "(cable_model: elastic, winches: ...)", setup=_P + "cables:build_cables",
                    step=_P + "elastic:step_kernel", record=_P + "elastic:record_kernel",
                    code=ELASTIC, needs_substeps=True, applied_is_request=False,
-                   has_winches=True, models_offsets=False, work=_P + "elastic:make_work"),
+                   has_winches=True, models_offsets=False, work=_P + "elastic:make_work",
+                   pattern_step=_P + "restricted:elastic_kernel",
+                   pattern_record=_P + "restricted:elastic_record"),
     CableModelSpec("catenary", "heavy elastic cables hanging in their vertical planes "
                    "(Irvine's elastic catenary), quasi-static, unstrained lengths set by ideal "
                    "winches every control period (cable_model: {type: catenary, "

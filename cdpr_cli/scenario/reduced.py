@@ -110,9 +110,8 @@ def pattern_problems(scenario: Any) -> list[Problem]:
     - gravity along a locked translation (the joint holding it would carry it; cdpr
       does not model that support, so the file must say gravity acts in the plane);
     - a centre of mass off the platform origin (the restricted dynamics assume it there);
-    - elastic cables, encoder sensing, and ``rigid_body`` for ``3R`` (not modelled on n
-      DOF yet; for ``1R2T``, ``2T`` and ``3T`` the paper's model is the exact rigid-body
-      dynamics, see :mod:`cdpr_cli.plant.restricted`).
+    - a cable model that replaces the plant step without a restricted step (catenary
+      cables), and encoder sensing (not modelled on n DOF yet).
     """
     p = scenario.robot.motion.pattern()
     if p.is_spatial:
@@ -135,19 +134,15 @@ def pattern_problems(scenario: Any) -> list[Problem]:
         problems.append((("robot", "platform", "com"),
                          f"motion {p.label} is simulated with the centre of mass at the "
                          "platform origin; a centre of mass off it is not modelled yet"))
-    if scenario.robot.cable_model.type != "ideal":
+    from cdpr_cli.plant.registry import get_cable_model
+
+    if not get_cable_model(scenario.robot.cable_model.type).on_patterns:
         problems.append((("robot", "cable_model", "type"),
-                         f"motion {p.label} is simulated with ideal cables only (elastic "
-                         "cables on n DOF are not modelled yet)"))
+                         f"motion {p.label} is simulated with ideal or elastic cables only "
+                         f"({scenario.robot.cable_model.type} cables on n DOF are not "
+                         "modelled yet)"))
     if scenario.sensing is not None and scenario.sensing.type != "state":
         problems.append((("sensing", "type"),
                          f"motion {p.label} is simulated with state sensing only (encoder "
                          "forward kinematics on n DOF is not implemented yet)"))
-    models = [("simulation", "model"), ("controller", "model")]
-    for loc in models:
-        section = getattr(scenario, loc[0])
-        if getattr(section, "model", None) == "rigid_body" and p.name == "3R":
-            problems.append((loc, "rigid_body is not modelled for motion 3R yet (use "
-                                  "paper: the Euler-angle rates taken as the angular "
-                                  "velocity)"))
     return problems

@@ -97,10 +97,17 @@ class RunPlan:
 
         alloc = (self.allocator.kernel if self.allocator.compiled
                  else "cdpr_cli.allocation.compiled:python_level_kernel")
-        if not self.motion.is_spatial:  # the restricted plant (ideal cables only)
+        if not self.motion.is_spatial:  # the restricted plant (cdpr_cli.plant.restricted)
+            cable, dyn = self.cable_model, self.dynamics
+            if cable.step:
+                step, record = cable.pattern_step, cable.pattern_record or cable.record
+            else:
+                spherical = len(self.motion.free_rotations) == 3
+                step = (dyn.spherical_kernel if spherical and dyn.spherical_kernel
+                        else dyn.pattern_kernel)
+                record = cable.record
             return Binding(alloc, self.allocator.user_ref, self.controller.kernel,
-                           self.controller.user_ref, self.sensing.kernel,
-                           "cdpr_cli.plant.restricted:kernel", self.cable_model.record,
+                           self.controller.user_ref, self.sensing.kernel, step, record,
                            reduced=True)
         return Binding(alloc, self.allocator.user_ref, self.controller.kernel,
                        self.controller.user_ref, self.sensing.kernel,

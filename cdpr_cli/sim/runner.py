@@ -289,10 +289,10 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
     if plan.motion.is_spatial:
         work = make_work(plan.dynamics.code, plan.cable_model.code, m)
     else:  # the restricted plant of a motion pattern (cdpr_cli.plant.restricted)
-        from cdpr_cli.plant.restricted import make_work as restricted_work
-        from cdpr_cli.plant.restricted import tables
+        from cdpr_cli.plant.restricted import make_pattern_work
 
-        work = restricted_work(m, *tables(plan.motion.free, setup.plant.inertia))
+        work = make_pattern_work(plan.dynamics.code, plan.cable_model.code, m,
+                                 plan.motion.free, setup.plant.inertia)
     scr = Scratch(np.zeros((6, m)), np.zeros((3, 3)), np.zeros(6), np.zeros(2, np.int64),
                   work, make_bvls_work(m), np.zeros(2), make_sensing_work(setup.sensing, m),
                   np.zeros((n_dof, m)), np.zeros(n_dof))

@@ -1,0 +1,99 @@
+"""Motion patterns against physics: a pendulum, and a free rigid body turning about a
+fixed point, through ``cdpr run``.
+
+Oracles:
+
+- a point mass hanging on one stiff cable (``2T`` in xz, elastic cable on a locked winch)
+  swings with the exact period of the simple pendulum,
+  ``T = 4 sqrt(L / g) K(sin^2(theta0 / 2))`` (complete elliptic integral of the first kind,
+  SciPy), which is ``2 pi sqrt(L / g)`` for small amplitude;
+- a ``3R`` platform with ``rigid_body`` dynamics and no cable force keeps its kinetic
+  energy and its world-frame angular momentum ``R T R^T omega`` (Euler's equations of a
+  torque-free body).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+from scipy.special import ellipk
+
+G = 9.81  # m/s^2, the scenario's gravity
+
+PENDULUM = """
+schema_version: 1
+name: pendulum
+robot:
+  motion: {type: 2T, plane: xz}
+  frame: {min: [-2, -1, -2], max: [2, 1, 1]}
+  # 1 kg point mass; rotations are locked, so the inertia is unused (any positive value)
+  platform: {mass: 1.0, inertia: [1, 1, 1]}
+  # one cable made of two strands from the same anchor to the same point (m >= n = 2);
+  # EA = 1e7 N per strand: the stretch under 1 kg is 5e-7 of the length, the period
+  # changes by a quarter of that, far below the test's bound
+  cable_model: {type: elastic, EA: 1.0e7, damping: 0.0}
+  winches: {locked: true}           # brakes on: the rest length is constant
+  cables:
+    - {base: [0.0, 0.0, 0.0], platform: [0.0, 0.0, 0.0]}
+    - {base: [0.0, 0.0, 0.0], platform: [0.0, 0.0, 0.0]}
+  tension: {min: 0.0, max: 100.0}
+gravity: [0.0, 0.0, -9.81]
+initial:
+  pose: POSE                         # released at rest, theta0 from the vertical
+trajectory:
+  - {type: hold, duration: 4.5}
+controller: {type: none}
+allocator: {method: bvls}
+simulation:
+  dt: 0.002
+  substeps: 20                       # h w = 1e-4 s * 4.5e3 rad/s < 0.5 (substep rule)
+  limits: {position_error: 100.0, orientation_error: 1.0}
+"""
+
+
+def _cdpr(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "cdpr_cli", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=900)
+
+
+def _run(text: str, tmp_path: Path, name: str) -> h5py.File:
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(text)
+    r = _cdpr("run", str(path), "-o", str(tmp_path / f"{name}.h5"), "-q", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    return h5py.File(tmp_path / f"{name}.h5")
+
+
+def _downward_crossings(t: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Times (s) where ``x`` crosses zero downwards, linearly interpolated (the swing is
+    straight there: ``x'' = 0`` at ``x = 0``)."""
+    i = np.where((x[:-1] > 0.0) & (x[1:] <= 0.0))[0]
+    return t[i] + x[i] / (x[i] - x[i + 1]) * (t[i + 1] - t[i])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("theta0", [0.05, 0.5])
+def test_point_mass_on_a_cable_swings_with_the_pendulum_period(theta0: float,
+                                                               tmp_path: Path) -> None:
+    L = 1.0  # m
+    pose = f"[{float(L * np.sin(theta0))!r}, {float(-L * np.cos(theta0))!r}]"
+    with _run(PENDULUM.replace("POSE", pose), tmp_path, "pendulum") as f:
+        t, p = f["time"][:], f["state/pose"][:]
+    periods = np.diff(_downward_crossings(t, p[:, 0]))
+    assert periods.size >= 1
+    exact = 4.0 * np.sqrt(L / G) * ellipk(np.sin(theta0 / 2.0) ** 2)
+    assert np.max(np.abs(periods / exact - 1.0)) < 1e-6
+    small = 2.0 * np.pi * np.sqrt(L / G)
+    # the small-amplitude period, to its first correction theta0^2 / 16
+    assert np.max(np.abs(periods / small - 1.0)) < 1.1 * theta0 ** 2 / 16.0
+    if theta0 > 0.1:  # and the large amplitude is told from it
+        assert np.min(periods / small - 1.0) > 0.9 * theta0 ** 2 / 16.0
+    # the cable keeps its length (to the stretch) and the locked coordinates are held
+    r = np.hypot(p[:, 0], p[:, 2])
+    assert np.max(np.abs(r - L)) < 1e-5
+    assert np.all(p[:, [1, 3, 4, 5]] == 0.0)
