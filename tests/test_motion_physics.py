@@ -97,3 +97,42 @@ def test_point_mass_on_a_cable_swings_with_the_pendulum_period(theta0: float,
     r = np.hypot(p[:, 0], p[:, 2])
     assert np.max(np.abs(r - L)) < 1e-5
     assert np.all(p[:, [1, 3, 4, 5]] == 0.0)
+
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+def _torque_free(model: str) -> str:
+    """``scenarios/spherical.yaml`` turned into a free body: an asymmetric inertia (kg m^2,
+    chosen distinct so that the motion tumbles), cables that cannot pull, a spin."""
+    s = (SCENARIOS / "spherical.yaml").read_text()
+    s = (s.replace("inertia: [1.0, 1.0, 1.0]", "inertia: [0.5, 1.0, 1.5]")
+         .replace("tension: {min: 0.1, max: 1000.0}", "tension: {min: 0.0, max: 1.0e-12}")
+         .replace("pose: [0.0, 0.0, 0.0]             # phi_x, phi_y, phi_z (rad), CASPR "
+                  "q_initial", "pose: [0.1, -0.2, 0.3]\n  velocity: [0.6, -0.4, 2.0]"))
+    return s[:s.index("trajectory:")] + (
+        "trajectory:\n  - {type: hold, duration: 3.0}\ncontroller: {type: none}\n"
+        f"allocator: {{method: bvls}}\nsimulation:\n  model: {model}\n  dt: 0.001\n"
+        "  limits: {position_error: 100.0, orientation_error: 100.0}\n")
+
+
+def _momentum_energy(f: h5py.File, inertia: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World angular momentum ``R T R^T omega`` (N m s) and kinetic energy (J) per sample,
+    R from the recorded Euler angles (``R = Rz Ry Rx``, SciPy's intrinsic ZYX)."""
+    from scipy.spatial.transform import Rotation
+
+    p, w = f["state/pose"][:], f["state/angular_velocity"][:]
+    R = Rotation.from_euler("ZYX", p[:, [5, 4, 3]]).as_matrix()
+    L = np.einsum("kij,jl,kml,km->ki", R, inertia, R, w)
+    return L, 0.5 * np.einsum("ki,ki->k", w, L)
+
+
+def test_rigid_body_on_3r_keeps_angular_momentum_and_energy(tmp_path: Path) -> None:
+    T = np.diag([0.5, 1.0, 1.5])
+    with _run(_torque_free("rigid_body"), tmp_path, "free") as f:
+        L, E = _momentum_energy(f, T)
+        pose = f["state/pose"][:]
+    assert np.max(np.abs(L - L[0])) < 1e-9 * np.linalg.norm(L[0])
+    assert np.max(np.abs(E - E[0])) < 1e-9 * E[0]
+    assert np.all(pose[:, :3] == 0.0)  # the centre is held
+    assert np.min(np.ptp(pose[:, 3:], axis=0)) > 0.3  # it tumbled about every axis

@@ -107,7 +107,8 @@ PLANTS: Registry[PlantSpec] = Registry("model", [
     PlantSpec("rigid_body", "exact Newton-Euler: omega = E(phi) phi_dot, world inertia "
               "R T R^T, gyroscopic term, unit quaternion inside the integrator",
               kernel=_P + "rigid_body:kernel", code=RIGID_BODY, models_offsets=False,
-              work=_P + "rigid_body:make_work"),
+              work=_P + "rigid_body:make_work",
+              spherical_kernel=_P + "restricted:rigid_kernel"),
 ])
 
 CABLE_MODELS: Registry[CableModelSpec] = Registry("cable model", [
