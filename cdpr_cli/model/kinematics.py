@@ -77,12 +77,33 @@ class FkWork(NamedTuple):
     g: FloatArray  # (6,) J^T r
     d: FloatArray  # (6,) step
     xt: FloatArray  # (6,) trial pose
+    free: FloatArray  # (6,) 1 for a pose coordinate FK solves for, 0 for one held at the guess
 
 
-def make_fk_work(m: int) -> FkWork:
-    """Scratch space for a robot with ``m`` cables."""
+def make_fk_work(m: int, free: tuple[int, ...] = (0, 1, 2, 3, 4, 5)) -> FkWork:
+    """Scratch space for a robot with ``m`` cables; ``free``: the pose coordinates FK
+    solves for (a motion pattern's, :mod:`cdpr_cli.model.motion`), the others are held at
+    the guess."""
+    mask = np.zeros(6)
+    mask[list(free)] = 1.0
     return FkWork(np.zeros(m), np.zeros((m, 6)), np.zeros(m), np.zeros((m, 6)),
-                  np.zeros((3, 3)), np.zeros((6, 6)), np.zeros(6), np.zeros(6), np.zeros(6))
+                  np.zeros((3, 3)), np.zeros((6, 6)), np.zeros(6), np.zeros(6), np.zeros(6),
+                  mask)
+
+
+@numba.njit(cache=True, inline="always")
+def hold_locked(free: FloatArray, N: FloatArray, g: FloatArray) -> None:
+    """Restrict the normal equations ``N d = g`` (6x6, 6) to the coordinates with
+    ``free[a] = 1``: a locked coordinate's row and column become those of the identity and
+    its right-hand side 0, so that its step is 0 and the others solve the reduced system
+    (the Gauss-Newton step of the pattern's n coordinates)."""
+    for a in range(6):
+        if free[a] == 0.0:
+            for b in range(6):
+                N[a, b] = 0.0
+                N[b, a] = 0.0
+            N[a, a] = 1.0
+            g[a] = 0.0
 
 
 @numba.njit(cache=True)
@@ -194,6 +215,10 @@ def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
     """
     L, J, Lt, Jt, R, N, g, d, xt = (work.L, work.J, work.Lt, work.Jt, work.R, work.N,
                                      work.g, work.d, work.xt)
+    free = work.free
+    n_free = 0.0
+    for a in range(6):
+        n_free += free[a]
     m = lengths.shape[0]
     for a in range(6):
         out[a] = guess[a]
@@ -219,9 +244,12 @@ def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
         for i in range(m):
             Lt[i] = L[i] - lengths[i]  # the residual r (Lt is free until the trial point)
         normal_equations_into(J, Lt, N, g)
+        if n_free < 6.0:  # a motion pattern: the locked coordinates stay at the guess
+            hold_locked(free, N, g)
         dmax = 0.0
         for a in range(6):
-            dmax = max(dmax, N[a, a])
+            if free[a] != 0.0:
+                dmax = max(dmax, N[a, a])
         # stationary point (MINPACK's gtol test: cosine between r and every column of J)
         stationary = True
         for a in range(6):
@@ -305,14 +333,18 @@ def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
 
 @numba.njit(cache=True)
 def velocity_from_rates_into(J: FloatArray, rates: FloatArray, out: FloatArray,
-                             N: FloatArray, g: FloatArray) -> bool:
+                             N: FloatArray, g: FloatArray,
+                             free: FloatArray | None = None) -> bool:
     """Least-squares pose rate ``out`` (6,) with ``J out ~ rates`` (length rates, m/s).
 
     ``J`` (m, 6) is ``dl/dX`` at the pose (:func:`length_jacobian_into`); ``N`` (6, 6)
-    and ``g`` (6,) are scratch. Returns False (and leaves ``out`` alone) when J has
-    rank < 6.
+    and ``g`` (6,) are scratch; ``free`` (6,), if given, holds the rates of the
+    coordinates with ``free[a] = 0`` at 0 (a motion pattern's locked ones). Returns False
+    (and leaves ``out`` alone) when J has rank < 6 (< n on the free coordinates).
     """
     normal_equations_into(J, rates, N, g)
+    if free is not None:
+        hold_locked(free, N, g)
     return _cholesky_solve(N, g, out)
 
 
@@ -335,7 +367,8 @@ def _fk_batch(lengths: FloatArray, base: FloatArray, platform: FloatArray, pulle
 def make_fk_work_jit(m: int) -> FkWork:
     """:func:`make_fk_work` inside compiled code."""
     return FkWork(np.zeros(m), np.zeros((m, 6)), np.zeros(m), np.zeros((m, 6)),
-                  np.zeros((3, 3)), np.zeros((6, 6)), np.zeros(6), np.zeros(6), np.zeros(6))
+                  np.zeros((3, 3)), np.zeros((6, 6)), np.zeros(6), np.zeros(6), np.zeros(6),
+                  np.ones(6))
 
 
 # --- NumPy-facing API ----------------------------------------------------------------------------

@@ -111,7 +111,7 @@ def pattern_problems(scenario: Any) -> list[Problem]:
       does not model that support, so the file must say gravity acts in the plane);
     - a centre of mass off the platform origin (the restricted dynamics assume it there);
     - a cable model that replaces the plant step without a restricted step (catenary
-      cables), and encoder sensing (not modelled on n DOF yet).
+      cables: not modelled on n DOF yet).
     """
     p = scenario.robot.motion.pattern()
     if p.is_spatial:
@@ -141,8 +141,4 @@ def pattern_problems(scenario: Any) -> list[Problem]:
                          f"motion {p.label} is simulated with ideal or elastic cables only "
                          f"({scenario.robot.cable_model.type} cables on n DOF are not "
                          "modelled yet)"))
-    if scenario.sensing is not None and scenario.sensing.type != "state":
-        problems.append((("sensing", "type"),
-                         f"motion {p.label} is simulated with state sensing only (encoder "
-                         "forward kinematics on n DOF is not implemented yet)"))
     return problems

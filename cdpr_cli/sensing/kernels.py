@@ -153,6 +153,12 @@ def sensing_setup(scenario: Scenario, m: int) -> SensingSetup:
     # FK residuals within these bounds are the sensor's, not a failure
     tol = 1e-9 + s.resolution + 5.0 * s.noise_std + 5.0 * s.offset_std
     accel_var, meas_var = ekf_noise(s)
+    # a motion pattern's locked coordinates are known exactly: no process noise, no
+    # initial uncertainty, so the EKF's gain leaves them at the initial pose
+    mask = np.zeros(6)
+    mask[list(scenario.robot.motion.pattern().free)] = 1.0
+    accel_var = accel_var * mask
+    initial = initial * np.concatenate([mask, mask])
     velocity = {"jacobian": JACOBIAN, "aided": AIDED}.get(s.velocity, DIFFERENCE)
     return SensingSetup(float(s.resolution),
                         float(s.noise_std), offsets, int(s.delay),
@@ -160,14 +166,17 @@ def sensing_setup(scenario: Scenario, m: int) -> SensingSetup:
                         DEFAULT_MAX_ITER, DEFAULT_XTOL, tol, accel_var, meas_var, initial)
 
 
-def make_sensing_work(setup: SensingSetup, m: int) -> SensingWork:
-    """Fresh sensing state for a run (nothing measured yet)."""
+def make_sensing_work(setup: SensingSetup, m: int,
+                      free: tuple[int, ...] = (0, 1, 2, 3, 4, 5)) -> SensingWork:
+    """Fresh sensing state for a run (nothing measured yet); ``free``: the motion
+    pattern's free pose coordinates (forward kinematics solves for these, the others are
+    held at ``setup.home``, the initial pose)."""
     d = setup.delay + 1
     n = 12
     return SensingWork(np.zeros(1, np.int64), np.zeros((d, m)), np.zeros((d, 6)),
                        np.zeros((d, 6)), np.zeros(m), setup.home.copy(), setup.home.copy(),
                        np.zeros(m), np.zeros(6), np.zeros(m), np.zeros(m), np.zeros((3, 3)),
-                       make_fk_work(m), np.zeros((6, 6)), np.zeros(6), np.zeros(6),
+                       make_fk_work(m, free), np.zeros((6, 6)), np.zeros(6), np.zeros(6),
                        np.zeros(n), np.zeros((n, n)), np.zeros(n), np.zeros((n, n)),
                        np.zeros((d, 6)), np.zeros((n, m)), np.zeros((m, m)), np.zeros((n, m)),
                        np.zeros(m))
@@ -289,7 +298,7 @@ def encoders_kernel(ss: SensingSetup, sw: SensingWork, base: FloatArray, platfor
                 raw[i] = rf[i]
             fkw = sw.fk
             length_jacobian_into(est, fk_base, fk_platform, fk_pulleys, fkw.L, fkw.J, sw.R)
-            if velocity_from_rates_into(fkw.J, raw, sw.v, sw.N, sw.g):
+            if velocity_from_rates_into(fkw.J, raw, sw.v, sw.N, sw.g, fkw.free):
                 for a in range(6):
                     vf[a] = sw.v[a]
         for i in range(m):

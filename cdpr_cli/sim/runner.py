@@ -294,7 +294,8 @@ def simulate(scenario: Scenario, sink: Sink, *, allocator: str | None = None,
         work = make_pattern_work(plan.dynamics.code, plan.cable_model.code, m,
                                  plan.motion.free, setup.plant.inertia)
     scr = Scratch(np.zeros((6, m)), np.zeros((3, 3)), np.zeros(6), np.zeros(2, np.int64),
-                  work, make_bvls_work(m), np.zeros(2), make_sensing_work(setup.sensing, m),
+                  work, make_bvls_work(m), np.zeros(2),
+                  make_sensing_work(setup.sensing, m, plan.motion.free),
                   np.zeros((n_dof, m)), np.zeros(n_dof))
     length_noise = (length_noise_stream(scenario.seed)
                     if plan.sensing.records_lengths and setup.sensing.noise_std > 0 else None)
