@@ -42,9 +42,9 @@ from cdpr_cli.plant.elastic import (
     NP,
     ElasticWork,
     _cable_forces,
-    record_kernel as elastic_record_kernel,
 )
 from cdpr_cli.plant.elastic import make_work as make_elastic_work
+from cdpr_cli.plant.elastic import record_kernel as elastic_record_kernel
 from cdpr_cli.plant.registry import RIGID_BODY
 from cdpr_cli.plant.rigid_body import (
     NY,

@@ -14,13 +14,35 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from cdpr_cli.study.worker import COMPLETE, DOFS
+from cdpr_cli.model.motion import COORDINATES
+from cdpr_cli.study.worker import COMPLETE
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 _DOF_LABELS = ("x", "y", "z", "φx", "φy", "φz")
 _UNITS = ("m", "m", "m", "rad", "rad", "rad")
+
+
+def dofs_of(man: dict[str, Any]) -> tuple[str, ...]:
+    """The pose coordinates of a sweep's summary columns (``rmse_<name>``): all six, or a
+    motion pattern's free ones."""
+    cols = man.get("columns", [])
+    found = tuple(c[5:] for c in cols if c.startswith("rmse_") and c[5:] in COORDINATES)
+    return found or COORDINATES
+
+
+def _grid(n: int) -> tuple[int, int]:
+    """Rows and columns of a figure with one panel per DOF."""
+    return (2, 3) if n > 3 else (1, n)
+
+
+def _label(d: str) -> str:
+    return _DOF_LABELS[COORDINATES.index(d)]
+
+
+def _unit(d: str) -> str:
+    return _UNITS[COORDINATES.index(d)]
 
 
 def _float(text: str) -> float:
@@ -49,15 +71,17 @@ def group_table(man: dict[str, Any], rows: Sequence[dict[str, str]]) -> str:
     """Markdown table: per group, cases, failed, and the median (and p95) RMSE per DOF."""
     import numpy as np
 
-    head = ["group", "cases", "failed", *(f"median rmse_{d}" for d in DOFS), "p95 rmse_x"]
+    dofs = dofs_of(man)
+    head = ["group", "cases", "failed", *(f"median rmse_{d}" for d in dofs),
+            f"p95 rmse_{dofs[0]}"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for label, rs in groups(man, rows):
         ok = [r for r in rs if r["status"] == COMPLETE]
         cells = [label.replace("\n", ", "), str(len(rs)), str(len(rs) - len(ok))]
-        for d in DOFS:
+        for d in dofs:
             v = [_float(r[f"rmse_{d}"]) for r in ok]
             cells.append(f"{np.median(v):.4g}" if v else "-")
-        vx = [_float(r["rmse_x"]) for r in ok]
+        vx = [_float(r[f"rmse_{dofs[0]}"]) for r in ok]
         cells.append(f"{np.percentile(vx, 95):.4g}" if vx else "-")
         lines.append("| " + " | ".join(cells) + " |")
     total = f"{len(rows)} of {man['n_cases']} cases in the summary"
@@ -95,17 +119,18 @@ def _figure(rows: int, cols: int, width: float = 10.0, height: float = 5.5) -> F
 def box_figure(man: dict[str, Any], rows: Sequence[dict[str, str]], metric: str) -> Figure:
     """Box plots of ``metric`` (``rmse`` or ``me``) per DOF, one box per grid group."""
     gs = groups(man, rows)
-    fig = _figure(2, 3)
+    dofs = dofs_of(man)
+    fig = _figure(*_grid(len(dofs)))
     name = "RMSE" if metric == "rmse" else "ME = max |e|"
     for j, ax in enumerate(fig.axes):
-        data = [[_float(r[f"{metric}_{DOFS[j]}"]) for r in rs if r["status"] == COMPLETE]
+        data = [[_float(r[f"{metric}_{dofs[j]}"]) for r in rs if r["status"] == COMPLETE]
                 for _, rs in gs]
         labels = [lab for lab, _ in gs]
         keep = [i for i, d in enumerate(data) if d]
         if keep:
             ax.boxplot([data[i] for i in keep], showfliers=True, widths=0.6)
             _ticks(ax, [labels[i] for i in keep])
-        ax.set_title(f"{name} {_DOF_LABELS[j]} ({_UNITS[j]})", fontsize=10)
+        ax.set_title(f"{name} {_label(dofs[j])} ({_unit(dofs[j])})", fontsize=10)
         _spread_scale(ax, [x for d in data for x in d])
         ax.grid(True, axis="y", alpha=0.3)
     if sum(max(len(x) for x in lab.split("\n")) for lab, _ in gs) > 48:
@@ -155,21 +180,22 @@ def figure_name(key: str) -> str:
 def scatter_figure(man: dict[str, Any], rows: Sequence[dict[str, str]], key: str,
                    metric: str = "rmse") -> Figure:
     """``metric`` per DOF against the random parameter ``key``, coloured by grid group."""
-    fig = _figure(2, 3)
+    dofs = dofs_of(man)
+    fig = _figure(*_grid(len(dofs)))
     gs = groups(man, rows)
     for j, ax in enumerate(fig.axes):
         for g, (label, rs) in enumerate(gs):
             ok = [r for r in rs if r["status"] == COMPLETE]
             x = [_float(r[key]) for r in ok]
-            y = [_float(r[f"{metric}_{DOFS[j]}"]) for r in ok]
+            y = [_float(r[f"{metric}_{dofs[j]}"]) for r in ok]
             # hollow markers of different shapes: groups that coincide stay visible
             ax.scatter(x, y, s=14, marker="os^Dv<>p"[g % 8], facecolors="none",
                        edgecolors=f"C{g % 10}", label=label.replace("\n", ", "),
                        linewidths=0.8)
-        ax.set_title(f"{metric.upper()} {_DOF_LABELS[j]} ({_UNITS[j]})", fontsize=10)
+        ax.set_title(f"{metric.upper()} {_label(dofs[j])} ({_unit(dofs[j])})", fontsize=10)
         unit = key_unit(key)
         ax.set_xlabel(f"{key} [{unit}]" if unit else key, fontsize=8)
-        _spread_scale(ax, [_float(r[f"{metric}_{DOFS[j]}"]) for r in rows
+        _spread_scale(ax, [_float(r[f"{metric}_{dofs[j]}"]) for r in rows
                            if r["status"] == COMPLETE])
         ax.grid(True, alpha=0.3)
     if len(gs) > 1:
@@ -191,13 +217,14 @@ def paired_differences(man: dict[str, Any], rows: Sequence[dict[str, str]], metr
         return []
     ref = {(r["draw"], r["rep"]): r for r in gs[0][1] if r["status"] == COMPLETE}
     out = []
+    dofs = dofs_of(man)
     for label, rs in gs[1:]:
-        per_dof: list[list[float]] = [[] for _ in DOFS]
+        per_dof: list[list[float]] = [[] for _ in dofs]
         for r in rs:
             a = ref.get((r["draw"], r["rep"]))
             if a is None or r["status"] != COMPLETE:
                 continue
-            for j, d in enumerate(DOFS):
+            for j, d in enumerate(dofs):
                 base = _float(a[f"{metric}_{d}"])
                 if base > 0:
                     per_dof[j].append((_float(r[f"{metric}_{d}"]) - base) / base)
@@ -209,12 +236,13 @@ def paired_figure(man: dict[str, Any], rows: Sequence[dict[str, str]]) -> Figure
     """Box plots of the paired relative RMSE difference of each group to the first."""
     gs = groups(man, rows)
     diffs = paired_differences(man, rows)
+    dofs = dofs_of(man)
     fig = _figure(1, 1, width=9.0, height=4.0)
     ax = fig.axes[0]
     width = 0.8 / max(len(diffs), 1)
     drawn = False
     for k, (label, per_dof) in enumerate(diffs):
-        pos = [j + 1 + (k - (len(diffs) - 1) / 2) * width for j in range(len(DOFS))]
+        pos = [j + 1 + (k - (len(diffs) - 1) / 2) * width for j in range(len(dofs))]
         data = [[100 * v for v in d] for d in per_dof]
         keep = [j for j, d in enumerate(data) if d]
         if not keep:
@@ -227,7 +255,7 @@ def paired_figure(man: dict[str, Any], rows: Sequence[dict[str, str]]) -> Figure
         bp["boxes"][0].set_label(label.replace("\n", ", "))
         drawn = True
     ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_xticks(range(1, len(DOFS) + 1), [f"RMSE {d}" for d in _DOF_LABELS])
+    ax.set_xticks(range(1, len(dofs) + 1), [f"RMSE {_label(d)}" for d in dofs])
     ax.set_ylabel("relative difference (%)")
     ax.grid(True, axis="y", alpha=0.3)
     if drawn:

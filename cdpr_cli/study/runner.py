@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from cdpr_cli.model.motion import COORDINATES
 from cdpr_cli.study.cases import (
     MAX_CASES,
     Case,
@@ -83,8 +84,11 @@ def plan(spec: SweepSpec, max_cases: int = MAX_CASES) -> Plan:
     models = validate_cases(spec, base_text, cases)
     check_runnable(cases, models)
     base_seed = int(models[0].seed) if cases and spec.seeds is None else 0
+    # the pose coordinates of the cases' motion pattern (all six when they differ)
+    names = {m.robot.motion.pattern().names for m in models}
+    dofs = names.pop() if len(names) == 1 else COORDINATES
     return Plan(spec, base_text, base_seed, cases, cases_digest(base_text, cases),
-                disk_estimate(spec, models), columns(spec))
+                disk_estimate(spec, models), columns(spec, dofs))
 
 
 @dataclass

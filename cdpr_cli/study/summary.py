@@ -33,7 +33,7 @@ from cdpr_cli import __version__
 from cdpr_cli.errors import CdprError
 from cdpr_cli.study.cases import Case
 from cdpr_cli.study.spec import SweepSpec
-from cdpr_cli.study.worker import METRIC_COLUMNS
+from cdpr_cli.study.worker import DOFS, metric_columns
 
 MANIFEST = "sweep.json"
 SUMMARY_CSV = "summary.csv"
@@ -52,11 +52,12 @@ class SweepFolderError(CdprError):
     """The output folder cannot take this sweep (not empty, another sweep, ...)."""
 
 
-def columns(spec: SweepSpec) -> list[str]:
-    """Summary columns: case identity, swept values, status, metrics, file."""
+def columns(spec: SweepSpec, dofs: tuple[str, ...] = DOFS) -> list[str]:
+    """Summary columns: case identity, swept values, status, metrics, file; the metrics
+    per pose coordinate are those of ``dofs`` (a motion pattern's free coordinates)."""
     ident = ["index", "group", "draw", "rep", "seed"]  # a swept `seed` is the seed column
     return [*ident, *(k for k in spec.keys if k not in ident), "status", "message",
-            *METRIC_COLUMNS, "file"]
+            *metric_columns(dofs), "file"]
 
 
 def cell(value: Any) -> str:

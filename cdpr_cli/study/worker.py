@@ -15,12 +15,19 @@ from typing import Any
 
 DOFS = ("x", "y", "z", "phi_x", "phi_y", "phi_z")
 
-METRIC_COLUMNS = (
-    "samples", *(f"me_{d}" for d in DOFS), *(f"rmse_{d}" for d in DOFS),
-    "wrench_missed_steps", "clipped_steps", "infeasible_steps", "bound_violations",
-    "max_tension_step",
-)
-"""Result columns of the summary, after the case's parameters, status and message."""
+
+
+def metric_columns(dofs: tuple[str, ...] = DOFS) -> tuple[str, ...]:
+    """Result columns of the summary, after the case's parameters, status and message;
+    ``dofs``: the pose coordinates of the base's motion pattern
+    (:mod:`cdpr_cli.model.motion`; all six by default)."""
+    return ("samples", *(f"me_{d}" for d in dofs), *(f"rmse_{d}" for d in dofs),
+            "wrench_missed_steps", "clipped_steps", "infeasible_steps", "bound_violations",
+            "max_tension_step")
+
+
+METRIC_COLUMNS = metric_columns()
+"""Result columns of a 6-DOF sweep's summary (:func:`metric_columns`)."""
 
 COMPLETE, DIVERGED, ERROR = "complete", "diverged", "error"
 """Row statuses: ran to the end; diverged (see :mod:`cdpr_cli.sim.divergence`); raised."""
