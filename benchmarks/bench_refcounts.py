@@ -37,8 +37,9 @@ import os, signal, sys, time
 import numpy as np
 overrides = sys.argv[1].split(";") if sys.argv[1] else []
 steps, warmup = int(sys.argv[2]), int(sys.argv[3])
+path = sys.argv[4] if len(sys.argv) > 4 else "scenarios/case1.yaml"
 from cdpr_cli.scenario.loader import load_scenario
-scenario = load_scenario("scenarios/case1.yaml", overrides).model
+scenario = load_scenario(path, overrides).model
 from cdpr_cli.allocation.bvls import make_bvls_work
 from cdpr_cli.sim.loop import Noise, Scratch, make_chunk
 from cdpr_cli.sim import runner
@@ -48,10 +49,17 @@ if hasattr(runner, "build_plan"):  # this tree: one loop per configuration
     from cdpr_cli.sensing.kernels import make_sensing_work
     plan = runner.build_plan(scenario, None)
     setup, run_chunk = runner.build_setup(plan), plan.compiled().run_chunk
+    n = plan.motion.n
+    if n == 6:
+        work = make_work(plan.dynamics.code, plan.cable_model.code, m)
+    else:  # a motion pattern's restricted plant, as the runner builds it
+        from cdpr_cli.plant.restricted import make_pattern_work
+        work = make_pattern_work(plan.dynamics.code, plan.cable_model.code, m,
+                                 plan.motion.free, setup.plant.inertia)
     scr = Scratch(np.zeros((6, m)), np.zeros((3, 3)), np.zeros(6), np.zeros(2, np.int64),
-                  make_work(plan.dynamics.code, plan.cable_model.code, m), make_bvls_work(m),
-                  np.zeros(2), make_sensing_work(setup.sensing, m), np.zeros((6, m)),
-                  np.zeros(6))
+                  work, make_bvls_work(m), np.zeros(2),
+                  make_sensing_work(setup.sensing, m, plan.motion.free), np.zeros((n, m)),
+                  np.zeros(n))
     noise = Noise(np.zeros((size, 1, 6)), np.zeros((size, 6)), np.zeros((size, 6)),
                   np.zeros((size, m)))
     args = (10**15,)
@@ -82,14 +90,25 @@ CASES = {
 }
 
 
-def increfs_per_step(tree: Path, overrides: str, steps: int, cache: Path) -> float:
-    """``NRT_incref`` calls per step of ``steps`` steps of case 1 with ``overrides``."""
+MOTION = {
+    "case 1 (6 DOF, 8 cables)": "scenarios/case1.yaml",
+    "planar4 (1R2T, 4 cables)": "scenarios/planar4.yaml",
+    "point_xz (2T, 4 cables)": "scenarios/point_xz.yaml",
+    "crane3t (3T, 4 cables)": "scenarios/crane3t.yaml",
+}
+"""``--motion``: paper + bvls on the motion-pattern examples beside case 1 (this tree only)."""
+
+
+def increfs_per_step(tree: Path, overrides: str, steps: int, cache: Path,
+                     scenario: str = "scenarios/case1.yaml") -> float:
+    """``NRT_incref`` calls per step of ``steps`` steps of ``scenario`` (default case 1)
+    with ``overrides``."""
     env = {**os.environ, "PYTHONPATH": str(tree), "NUMBA_CACHE_DIR": str(cache)}
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "child.py"
         script.write_text(CHILD)
         child = subprocess.Popen([sys.executable, str(script), overrides, str(steps),
-                                  str(WARMUP)], cwd=tree, env=env, stdout=subprocess.PIPE,
+                                  str(WARMUP), scenario], cwd=tree, env=env, stdout=subprocess.PIPE,
                                  stderr=subprocess.DEVNULL, text=True)
         assert child.stdout is not None
         if child.stdout.readline().strip() != "ready":  # compiles first, if it must
@@ -109,6 +128,8 @@ def increfs_per_step(tree: Path, overrides: str, steps: int, cache: Path) -> flo
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--motion", action="store_true",
+                    help="count the motion-pattern examples beside case 1 (no baseline)")
     args = ap.parse_args()
     if shutil.which("gdb") is None:
         print("needs gdb (apt-get install gdb)", file=sys.stderr)
@@ -116,6 +137,14 @@ def main() -> int:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, text=True,
                             capture_output=True).stdout.strip()
     keep = ROOT / "benchmarks" / "out" / "configurations"
+    if args.motion:
+        print(f"commit {commit}; {args.steps} steps after {WARMUP} of warm-up, paper + bvls\n")
+        print("| scenario | NRT_incref per step |")
+        print("|---|---:|")
+        for name, path in MOTION.items():
+            n = increfs_per_step(ROOT, "", args.steps, keep / "cache-new", path)
+            print(f"| {name} | {n:,.0f} |", flush=True)
+        return 0
     old = keep / f"worktree-{BASELINE}"
     if not (old / "cdpr_cli").is_dir():
         subprocess.run(["git", "worktree", "add", "--detach", str(old), BASELINE], cwd=ROOT,

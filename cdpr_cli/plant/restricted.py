@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 
 from cdpr_cli.model.dynamics import acceleration_into
 from cdpr_cli.model.geometry import cable_wrench_into, wrench_matrix_into
-from cdpr_cli.plant.base import Plant, Rk4Work, make_rk4_work
+from cdpr_cli.plant.base import Plant, make_rk4_work
 from cdpr_cli.plant.elastic import (
     NP,
     ElasticWork,
@@ -62,17 +62,27 @@ FloatArray = NDArray[np.float64]
 
 
 class RestrictedWork(NamedTuple):
-    """Scratch space of the restricted step: the paper model's RK4 scratch and the
-    pattern's tables of :func:`tables` (constant over a run)."""
+    """Scratch space of the restricted step: the fields of the paper model's RK4 scratch
+    (:class:`~cdpr_cli.plant.base.Rk4Work`) and the pattern's tables of :func:`tables`
+    (constant over a run), in one flat tuple (a nested one costs a refcount pair per
+    array each time it is read)."""
 
-    rk4: Rk4Work
+    W: FloatArray  # (6, m)
+    R: FloatArray  # (3, 3)
+    f: FloatArray  # (6,)
+    kx: FloatArray  # (4, 6) stage velocities
+    kv: FloatArray  # (4, 6) stage accelerations
+    xs: FloatArray  # (6,) stage pose
+    vs: FloatArray  # (6,) stage velocity
     free: FloatArray  # (6,) 1 for a free pose coordinate, 0 for a locked one
     rot_inv: FloatArray  # (3, 3) inverse of the free rotations' inertia block, 0 elsewhere
 
 
 def make_work(m: int, free: FloatArray, rot_inv: FloatArray) -> RestrictedWork:
     """Scratch space for a robot with ``m`` cables and a pattern's tables (:func:`tables`)."""
-    return RestrictedWork(make_rk4_work(m), np.asarray(free, dtype=np.float64),
+    rk4 = make_rk4_work(m)
+    return RestrictedWork(rk4.W, rk4.R, rk4.f, rk4.kx, rk4.kv, rk4.xs, rk4.vs,
+                          np.asarray(free, dtype=np.float64),
                           np.asarray(rot_inv, dtype=np.float64))
 
 
@@ -89,17 +99,6 @@ def tables(free: tuple[int, ...], inertia: FloatArray) -> tuple[FloatArray, Floa
     return mask, rot_inv
 
 
-@numba.njit(cache=True, inline="always")
-def _stage(plant: Plant, x: FloatArray, v: FloatArray, tau: FloatArray, H: FloatArray,
-           W: FloatArray, R: FloatArray, f: FloatArray, rot_inv: FloatArray, free: FloatArray,
-           kx: FloatArray, kv: FloatArray) -> None:
-    cable_wrench_into(x, plant.base, plant.platform, plant.pulleys, W, R)
-    acceleration_into(plant.mass, plant.inertia, rot_inv, plant.gravity, W, tau, H, v, f, kv)
-    for a in range(6):
-        kv[a] *= free[a]
-        kx[a] = v[a]
-
-
 @numba.njit(cache=True)
 def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
            H: FloatArray, dt: float, substeps: int, wk: RestrictedWork) -> None:
@@ -107,17 +106,29 @@ def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray
     ``substeps`` RK4 steps (tensions ``tau`` in N and ``H`` held), the locked coordinates
     of ``wk.free`` held: the plant step of every motion pattern other than ``3R3T``."""
     h = dt / substeps
-    # namedtuple fields are read once: every attribute access costs a refcount pair
-    rk4 = wk.rk4
-    W, R, f, kx, kv, xs, vs = rk4.W, rk4.R, rk4.f, rk4.kx, rk4.kv, rk4.xs, rk4.vs
+    # Tuple fields are read once and the four stages run in this body, not in a helper
+    # (as in cdpr_cli.plant.base.rk4_step): numba increfs every array of a tuple each time
+    # it is read or bound to an argument.
+    mass, inertia, gravity = plant.mass, plant.inertia, plant.gravity
+    base, platform, pulleys = plant.base, plant.platform, plant.pulleys
+    W, R, f, kx, kv, xs, vs = wk.W, wk.R, wk.f, wk.kx, wk.kv, wk.xs, wk.vs
     rot_inv, free = wk.rot_inv, wk.free
     for _ in range(substeps):
-        _stage(plant, X, V, tau, H, W, R, f, rot_inv, free, kx[0], kv[0])
-        for stage, c in ((1, 0.5), (2, 0.5), (3, 1.0)):
+        for stage in range(4):
+            if stage == 0:
+                for a in range(6):
+                    xs[a] = X[a]
+                    vs[a] = V[a]
+            else:
+                c = 1.0 if stage == 3 else 0.5
+                for a in range(6):
+                    xs[a] = X[a] + c * h * kx[stage - 1, a]
+                    vs[a] = V[a] + c * h * kv[stage - 1, a]
+            cable_wrench_into(xs, base, platform, pulleys, W, R)
+            acceleration_into(mass, inertia, rot_inv, gravity, W, tau, H, vs, f, kv[stage])
             for a in range(6):
-                xs[a] = X[a] + c * h * kx[stage - 1, a]
-                vs[a] = V[a] + c * h * kv[stage - 1, a]
-            _stage(plant, xs, vs, tau, H, W, R, f, rot_inv, free, kx[stage], kv[stage])
+                kv[stage, a] *= free[a]
+                kx[stage, a] = vs[a]
         for a in range(6):
             X[a] += h / 6.0 * (kx[0, a] + 2.0 * kx[1, a] + 2.0 * kx[2, a] + kx[3, a])
             V[a] += h / 6.0 * (kv[0, a] + 2.0 * kv[1, a] + 2.0 * kv[2, a] + kv[3, a])
