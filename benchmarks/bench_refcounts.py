@@ -55,7 +55,7 @@ if hasattr(runner, "build_plan"):  # this tree: one loop per configuration
     else:  # a motion pattern's restricted plant, as the runner builds it
         from cdpr_cli.plant.restricted import make_pattern_work
         work = make_pattern_work(plan.dynamics.code, plan.cable_model.code, m,
-                                 plan.motion.free, setup.plant.inertia)
+                                 plan.motion.free, setup.plant.inertia, plan.com_offset)
     scr = Scratch(np.zeros((6, m)), np.zeros((3, 3)), np.zeros(6), np.zeros(2, np.int64),
                   work, make_bvls_work(m), np.zeros(2),
                   make_sensing_work(setup.sensing, m, plan.motion.free), np.zeros((n, m)),

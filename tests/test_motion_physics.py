@@ -136,3 +136,40 @@ def test_rigid_body_on_3r_keeps_angular_momentum_and_energy(tmp_path: Path) -> N
     assert np.max(np.abs(E - E[0])) < 1e-9 * E[0]
     assert np.all(pose[:, :3] == 0.0)  # the centre is held
     assert np.min(np.ptp(pose[:, 3:], axis=0)) > 0.3  # it tumbled about every axis
+
+
+def test_planar_platform_with_an_offset_centre_of_mass_obeys_newton(tmp_path: Path) -> None:
+    """1R2T (xy), centre of mass 5.4 cm off the origin O, in-plane gravity, a constant force
+    at O, cables that cannot pull: the centre of mass G moves on the parabola of
+    ``m a_G = F + m g`` whatever the platform's rotation, and the kinetic energy changes by
+    the work of F (at O) and of gravity (at G)."""
+    m, Izz = 10.0, 0.1  # kg, kg m^2 about G (small beside m r^2 = 0.029 so the coupling shows)
+    rb, g, F = np.array([0.05, 0.02]), np.array([0.0, -9.81]), np.array([4.0, 2.0])
+    s = (SCENARIOS / "planar4.yaml").read_text()
+    s = (s.replace("inertia: [10.0, 10.0, 10.0]", "inertia: [0.1, 0.1, 0.1]\n"
+                   "    com: [0.05, 0.02, 0.0]")
+         .replace("tension: {min: 0.01, max: 1000.0}", "tension: {min: 0.0, max: 1.0e-12}")
+         .replace("frame: {min: [-0.25, -0.25, -0.25], max: [1.25, 1.25, 0.25]}",
+                  "frame: {min: [-9, -9, -1], max: [9, 9, 1]}")
+         .replace("gravity: [0.0, 0.0, 0.0]", "gravity: [0.0, -9.81, 0.0]")
+         .replace("pose: [0.5, 0.5, 0.0]             # CASPR q_initial: x, y (m), phi_z (rad)",
+                  "pose: [0.5, 0.5, 0.3]\n  velocity: [0.3, 0.5, 2.0]"))
+    s = s[:s.index("trajectory:")] + (
+        "trajectory:\n  - {type: hold, duration: 1.0}\ndisturbances:\n"
+        "  - {type: constant, value: [4.0, 2.0, 0.0, 0.0, 0.0, 0.0]}\n"
+        "controller: {type: none}\nallocator: {method: bvls}\nsimulation:\n  dt: 0.001\n"
+        "  limits: {position_error: 100.0, orientation_error: 100.0}\n")
+    with _run(s, tmp_path, "com") as f:
+        t, p, v = f["time"][:], f["state/pose"][:], f["state/velocity"][:]
+    phi, w = p[:, 5], v[:, 5]
+    c, sn = np.cos(phi), np.sin(phi)
+    r = np.stack([c * rb[0] - sn * rb[1], sn * rb[0] + c * rb[1]], axis=1)  # O -> G, world
+    pG = p[:, :2] + r
+    vG = v[:, :2] + w[:, None] * np.stack([-r[:, 1], r[:, 0]], axis=1)
+    parabola = pG[0] + vG[0] * t[:, None] + 0.5 * (g + F / m) * t[:, None] ** 2
+    assert np.max(np.abs(pG - parabola)) < 1e-9
+    kinetic = 0.5 * m * np.sum(vG ** 2, axis=1) + 0.5 * Izz * w ** 2
+    work = (p[:, :2] - p[0, :2]) @ F + m * (pG - pG[0]) @ g
+    assert np.max(np.abs(kinetic - kinetic[0] - work)) < 1e-9 * kinetic[0]
+    assert np.ptp(w) > 1.0  # the force at O turned the platform about G
+    assert np.all(p[:, 2:5] == 0.0)

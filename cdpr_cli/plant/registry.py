@@ -42,6 +42,9 @@ class PlantSpec(Entry):
     spherical_kernel : str
         The step on a pattern with three free rotations (``3R``), when it differs from
         ``pattern_kernel``.
+    pattern_com_kernel : str
+        The step on a pattern with the centre of mass off the platform origin (empty:
+        not modelled; only models with ``models_offsets`` need it).
     """
 
     code: int = PAPER
@@ -49,6 +52,7 @@ class PlantSpec(Entry):
     work: str = "cdpr_cli.plant.base:make_rk4_work"
     pattern_kernel: str = "cdpr_cli.plant.restricted:kernel"
     spherical_kernel: str = ""
+    pattern_com_kernel: str = ""
 
 
 @dataclass(frozen=True)
@@ -103,7 +107,8 @@ _P = "cdpr_cli.plant."
 
 PLANTS: Registry[PlantSpec] = Registry("model", [
     PlantSpec("paper", "the paper's eq. (2)/(7): Euler-angle rates taken as the angular "
-              "velocity, constant body inertia", kernel=_P + "paper:kernel", code=PAPER),
+              "velocity, constant body inertia", kernel=_P + "paper:kernel", code=PAPER,
+              pattern_com_kernel=_P + "restricted:com_kernel"),
     PlantSpec("rigid_body", "exact Newton-Euler: omega = E(phi) phi_dot, world inertia "
               "R T R^T, gyroscopic term, unit quaternion inside the integrator",
               kernel=_P + "rigid_body:kernel", code=RIGID_BODY, models_offsets=False,

@@ -35,7 +35,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.model.dynamics import acceleration_into
+from cdpr_cli.model.dynamics import acceleration_into, com_wrench_into
 from cdpr_cli.model.geometry import cable_wrench_into, wrench_matrix_into
 from cdpr_cli.plant.base import Plant, make_rk4_work
 from cdpr_cli.plant.elastic import (
@@ -59,6 +59,7 @@ from cdpr_cli.plant.rigid_body import (
 from cdpr_cli.plant.rigid_body import make_work as make_rigid_work
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 
 
 class RestrictedWork(NamedTuple):
@@ -134,6 +135,130 @@ def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray
             V[a] += h / 6.0 * (kv[0, a] + 2.0 * kv[1, a] + 2.0 * kv[2, a] + kv[3, a])
 
 
+class RestrictedComWork(NamedTuple):
+    """Scratch space of :func:`com_kernel`: the RK4 stages, the 6x6 mass matrix about the
+    platform origin and the pattern's free coordinates."""
+
+    W: FloatArray  # (6, m)
+    R: FloatArray  # (3, 3)
+    f: FloatArray  # (6,) cable and disturbance wrench
+    b: FloatArray  # (6,) velocity and gravity terms
+    zero: FloatArray  # (6,) zeros
+    M: FloatArray  # (6, 6)
+    A: FloatArray  # (n, n + 1) the free rows' augmented system
+    kx: FloatArray  # (4, 6)
+    kv: FloatArray  # (4, 6)
+    xs: FloatArray  # (6,)
+    vs: FloatArray  # (6,)
+    idx: IntArray  # (n,) free coordinates
+
+
+def make_com_work(m: int, free: tuple[int, ...]) -> RestrictedComWork:
+    """Scratch space of :func:`com_kernel` for ``m`` cables and free coordinates ``free``."""
+    n = len(free)
+    return RestrictedComWork(np.zeros((6, m)), np.zeros((3, 3)), np.zeros(6), np.zeros(6),
+                             np.zeros(6), np.zeros((6, 6)), np.zeros((n, n + 1)),
+                             np.zeros((4, 6)), np.zeros((4, 6)), np.zeros(6), np.zeros(6),
+                             np.array(free, dtype=np.int64))
+
+
+@numba.njit(cache=True, inline="always")
+def com_mass_matrix_into(mass: float, inertia: FloatArray, R: FloatArray, com: FloatArray,
+                         M: FloatArray) -> None:
+    """The paper model's mass matrix about the platform origin O with the centre of mass
+    at ``r = R com`` (m): ``[[m I, -m [r]x], [m [r]x, T - m [r]x^2]]`` (6x6), the linear
+    part of :func:`cdpr_cli.model.dynamics.com_wrench_into` in the accelerations."""
+    r0 = R[0, 0] * com[0] + R[0, 1] * com[1] + R[0, 2] * com[2]
+    r1 = R[1, 0] * com[0] + R[1, 1] * com[1] + R[1, 2] * com[2]
+    r2 = R[2, 0] * com[0] + R[2, 1] * com[1] + R[2, 2] * com[2]
+    # K = [r]x
+    K00, K01, K02 = 0.0, -r2, r1
+    K10, K11, K12 = r2, 0.0, -r0
+    K20, K21, K22 = -r1, r0, 0.0
+    K = ((K00, K01, K02), (K10, K11, K12), (K20, K21, K22))
+    for i in range(3):
+        for j in range(3):
+            M[i, j] = mass if i == j else 0.0
+            M[i, 3 + j] = -mass * K[i][j]
+            M[3 + i, j] = mass * K[i][j]
+            kk = K[i][0] * K[0][j] + K[i][1] * K[1][j] + K[i][2] * K[2][j]
+            M[3 + i, 3 + j] = inertia[i, j] - mass * kk
+
+
+@numba.njit(cache=True)
+def com_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
+               H: FloatArray, dt: float, substeps: int, wk: RestrictedComWork) -> None:
+    """The restricted paper model with the centre of mass off the platform origin
+    (``robot.platform.com``): at each RK4 stage ``(S M S^T) qdd = S (W tau + H - b)``,
+    ``M`` (:func:`com_mass_matrix_into`) and ``b = U(0)`` of
+    :func:`cdpr_cli.model.dynamics.com_wrench_into` (the wrench needed for zero
+    acceleration: centripetal, gyroscopic and gravity terms) at the stage state, solved by
+    Gaussian elimination with partial pivoting; the locked coordinates are held."""
+    h = dt / substeps
+    mass, inertia, gravity, com = plant.mass, plant.inertia, plant.gravity, plant.com
+    base, platform, pulleys = plant.base, plant.platform, plant.pulleys
+    W, R, f, b, zero, M, A = wk.W, wk.R, wk.f, wk.b, wk.zero, wk.M, wk.A
+    kx, kv, xs, vs, idx = wk.kx, wk.kv, wk.xs, wk.vs, wk.idx
+    n = idx.shape[0]
+    m = tau.shape[0]
+    for _ in range(substeps):
+        for stage in range(4):
+            if stage == 0:
+                for a in range(6):
+                    xs[a] = X[a]
+                    vs[a] = V[a]
+            else:
+                c = 1.0 if stage == 3 else 0.5
+                for a in range(6):
+                    xs[a] = X[a] + c * h * kx[stage - 1, a]
+                    vs[a] = V[a] + c * h * kv[stage - 1, a]
+            cable_wrench_into(xs, base, platform, pulleys, W, R)  # R: rotation at xs
+            for a in range(6):
+                s = H[a]
+                for j in range(m):
+                    s += W[a, j] * tau[j]
+                f[a] = s
+            com_wrench_into(mass, inertia, gravity, com, R, vs, zero, b)
+            com_mass_matrix_into(mass, inertia, R, com, M)
+            for r in range(n):
+                for c2 in range(n):
+                    A[r, c2] = M[idx[r], idx[c2]]
+                A[r, n] = f[idx[r]] - b[idx[r]]
+            _solve_augmented(A, n)
+            for a in range(6):
+                kv[stage, a] = 0.0
+                kx[stage, a] = vs[a]
+            for r in range(n):
+                kv[stage, idx[r]] = A[r, n]
+        for a in range(6):
+            X[a] += h / 6.0 * (kx[0, a] + 2.0 * kx[1, a] + 2.0 * kx[2, a] + kx[3, a])
+            V[a] += h / 6.0 * (kv[0, a] + 2.0 * kv[1, a] + 2.0 * kv[2, a] + kv[3, a])
+
+
+@numba.njit(cache=True, inline="always")
+def _solve_augmented(A: FloatArray, n: int) -> None:
+    """Solve ``A[:, :n] x = A[:, n]`` in place (the solution left in ``A[:, n]``) by
+    Gaussian elimination with partial pivoting (n <= 6; the mass matrix is positive
+    definite)."""
+    for k in range(n):
+        p = k
+        for r in range(k + 1, n):
+            if abs(A[r, k]) > abs(A[p, k]):
+                p = r
+        if p != k:
+            for c in range(n + 1):
+                A[k, c], A[p, c] = A[p, c], A[k, c]
+        for r in range(k + 1, n):
+            q = A[r, k] / A[k, k]
+            for c in range(k, n + 1):
+                A[r, c] -= q * A[k, c]
+    for k in range(n - 1, -1, -1):
+        s = A[k, n]
+        for c in range(k + 1, n):
+            s -= A[k, c] * A[c, n]
+        A[k, n] = s / A[k, k]
+
+
 class RestrictedRigidWork(NamedTuple):
     """Scratch space of :func:`rigid_kernel` (``rigid_body`` on ``3R``)."""
 
@@ -150,13 +275,17 @@ class RestrictedElasticWork(NamedTuple):
 
 
 def make_pattern_work(plant_code: int, cable_code: int, m: int, free: tuple[int, ...],
-                      inertia: FloatArray) -> Any:
-    """The scratch space of the plant step that :func:`step_refs` names for a pattern's
-    free coordinates ``free``, a dynamics model and a cable model (their codes, of
-    :mod:`cdpr_cli.plant.registry`), ``m`` cables and the inertia (3x3, kg m^2)."""
+                      inertia: FloatArray, com_offset: bool = False) -> Any:
+    """The scratch space of the plant step that the run plan binds
+    (:meth:`cdpr_cli.sim.plan.RunPlan.binding`) for a pattern's free coordinates
+    ``free``, a dynamics model and a cable model (their codes, of
+    :mod:`cdpr_cli.plant.registry`), ``m`` cables, the inertia (3x3, kg m^2) and whether
+    the centre of mass is off the platform origin."""
     from cdpr_cli.plant.registry import ELASTIC
 
     mask, rot_inv = tables(free, inertia)
+    if com_offset:
+        return make_com_work(m, free)
     if cable_code == ELASTIC:
         return RestrictedElasticWork(make_elastic_work(m), mask, rot_inv)
     if plant_code == RIGID_BODY and len([i for i in free if i >= 3]) == 3:

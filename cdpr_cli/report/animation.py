@@ -359,6 +359,9 @@ class RunFrames:
         Drawn frame box, m.
     end_time : float
         Time of the run's last stored sample, s.
+    plane : str
+        ``xy``, ``xz`` or ``yz`` for a planar motion pattern (results attribute
+        ``motion``, e.g. ``1R2T (xy)``), else ``""``.
     """
 
     label: str
@@ -376,6 +379,7 @@ class RunFrames:
     box_min: FloatArray
     box_max: FloatArray
     end_time: float
+    plane: str = ""
 
     @property
     def points(self) -> FloatArray:
@@ -434,7 +438,14 @@ def load_frames(path: str | Path, times: FloatArray, label: str | None = None) -
         tension_min=np.broadcast_to(run.robot["robot/tension_min"], (m,)).astype(float),
         tension_max=np.broadcast_to(run.robot["robot/tension_max"], (m,)).astype(float),
         box_min=lo, box_max=hi, end_time=float(t[-1]),
+        plane=motion_plane(str(run.attrs.get("motion", ""))),
     )
+
+
+def motion_plane(motion: str) -> str:
+    """The plane of a motion-pattern label (``1R2T (xy)`` -> ``xy``); ``""`` for a
+    pattern without one (``3T``, ``3R``, the default)."""
+    return motion[motion.find("(") + 1:motion.find(")")] if "(" in motion else ""
 
 
 def run_span(paths: Sequence[str | Path]) -> tuple[float, float, float]:
@@ -475,7 +486,7 @@ def plane_view(files: Sequence[Any]) -> tuple[float, float] | None:
     for path in files:
         with h5py.File(path, "r") as f:
             motion = str(f.attrs.get("motion", ""))
-        planes.add(motion[motion.find("(") + 1:motion.find(")")] if "(" in motion else "")
+        planes.add(motion_plane(motion))
     plane = planes.pop() if len(planes) == 1 else ""
     return PLANE_VIEWS.get(plane)
 

@@ -43,6 +43,17 @@ PLOTLY_FILE = "plotly-gl3d.min.js"
 
 PLOTLY_VERSION = "4.1.1"
 
+DEFAULT_CAMERA: dict[str, Any] = {"eye": {"x": 1.6, "y": -1.6, "z": 0.7}}
+"""The scene's camera: from the front right, a little above."""
+PLANE_CAMERAS: dict[str, dict[str, Any]] = {
+    "xy": {"eye": {"x": 0.0, "y": 0.0, "z": 2.2}, "up": {"x": 0.0, "y": 1.0, "z": 0.0}},
+    "xz": {"eye": {"x": 0.0, "y": -2.2, "z": 0.0}, "up": {"x": 0.0, "y": 0.0, "z": 1.0}},
+    "yz": {"eye": {"x": 2.2, "y": 0.0, "z": 0.0}, "up": {"x": 0.0, "y": 0.0, "z": 1.0}},
+}
+"""A planar run's camera (by its motion pattern's plane): along the plane's normal, the
+plane's first axis to the right and its second up (xy seen from above, x right, y up;
+xz from the front, x right, z up; yz from +x, y right, z up), as ``cdpr animate``."""
+
 COORD_DECIMALS = 5  # 10 µm: the view cannot show less
 TENSION_DECIMALS = 2  # 0.01 N
 
@@ -146,7 +157,7 @@ def build_viewer(runs: Sequence[RunFrames], labels: Sequence[str] | None = None)
             "zaxis": {"range": [float(lo[2]), float(hi[2])], "title": {"text": "z (m)"}},
             "aspectmode": "manual",
             "aspectratio": {a: float(e / big) for a, e in zip("xyz", extent, strict=True)},
-            "camera": {"eye": {"x": 1.6, "y": -1.6, "z": 0.7}},
+            "camera": PLANE_CAMERAS.get(r.plane, DEFAULT_CAMERA),
         }
         edges = box_edges(lo, hi)
         data.append({"type": "scatter3d", "mode": "lines", "scene": scene, "hoverinfo": "skip",

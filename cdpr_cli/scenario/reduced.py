@@ -109,7 +109,6 @@ def pattern_problems(scenario: Any) -> list[Problem]:
 
     - gravity along a locked translation (the joint holding it would carry it; cdpr
       does not model that support, so the file must say gravity acts in the plane);
-    - a centre of mass off the platform origin (the restricted dynamics assume it there);
     - a cable model that replaces the plant step without a restricted step (catenary
       cables: not modelled on n DOF yet).
     """
@@ -129,11 +128,6 @@ def pattern_problems(scenario: Any) -> list[Problem]:
                          f"component along {axes}: {where} would have to carry it, which "
                          "cdpr does not model; give gravity along the free axes only (e.g. "
                          "[0, 0, 0] for a robot lying on a table)"))
-    com = scenario.robot.platform.com
-    if com is not None and any(c != 0.0 for c in com):
-        problems.append((("robot", "platform", "com"),
-                         f"motion {p.label} is simulated with the centre of mass at the "
-                         "platform origin; a centre of mass off it is not modelled yet"))
     from cdpr_cli.plant.registry import get_cable_model
 
     if not get_cable_model(scenario.robot.cable_model.type).on_patterns:

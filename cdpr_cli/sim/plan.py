@@ -83,6 +83,12 @@ class RunPlan:
                 "cable_model": self.cable_model.name, "controller": self.controller.name,
                 "sensing": self.sensing.name, **self.motion_attrs()}
 
+    @property
+    def com_offset(self) -> bool:
+        """Whether the platform's centre of mass is off its origin."""
+        com = self.scenario.robot.platform.com
+        return com is not None and any(c != 0.0 for c in com)
+
     def motion_attrs(self) -> dict[str, Any]:
         """``motion`` and ``dof_names`` attributes, only for a pattern other than 3R3T (a
         6-DOF file keeps exactly its former attributes)."""
@@ -105,6 +111,8 @@ class RunPlan:
                 spherical = len(self.motion.free_rotations) == 3
                 step = (dyn.spherical_kernel if spherical and dyn.spherical_kernel
                         else dyn.pattern_kernel)
+                if self.com_offset and dyn.pattern_com_kernel:
+                    step = dyn.pattern_com_kernel
                 record = cable.record
             return Binding(alloc, self.allocator.user_ref, self.controller.kernel,
                            self.controller.user_ref, self.sensing.kernel, step, record,
