@@ -83,6 +83,7 @@ def _robot(scenario: Scenario | str | os.PathLike[str]) -> dict[str, Any]:
     robot = robot_arrays(model)
     robot["pulleys"] = pulley_array(model)
     robot["initial"] = list(model.initial.pose)
+    robot["motion"] = model.robot.motion.pattern()
     return robot
 
 
@@ -135,7 +136,8 @@ def fk(scenario: Scenario | str | os.PathLike[str], lengths: ArrayLike,
     lengths : array, shape (m,)
         Cable lengths, m.
     guess : array, shape (6,), optional
-        Starting pose, m and rad (default: the scenario's ``initial.pose``).
+        Starting pose, m and rad (default: the scenario's ``initial.pose``); with a
+        ``robot.motion`` other than ``3R3T`` its n free coordinates (the others are held).
     tolerance : float, optional
         Largest length residual ``max_i |l_i(pose) - L_i|`` accepted as converged, m
         (``cdpr kinematics --tolerance``; default 1e-9 m).
@@ -156,10 +158,16 @@ def fk(scenario: Scenario | str | os.PathLike[str], lengths: ArrayLike,
     tolerance = DEFAULT_RESIDUAL_TOL if tolerance is None else float(tolerance)
     robot = _robot(scenario)
     m = robot["base_points"].shape[0]
-    start = _vector(robot["initial"] if guess is None else guess, 6, "guess")
+    motion = robot["motion"]
+    if guess is None:
+        start = _vector(robot["initial"], 6, "guess")
+    elif motion.is_spatial:
+        start = _vector(guess, 6, "guess")
+    else:  # the pattern's n free coordinates, the locked ones at their held values
+        start = _vector(motion.expand(tuple(_vector(guess, motion.n, "guess"))), 6, "guess")
     if not 0.0 < tolerance < float("inf"):
         raise ValueError(f"tolerance: a length in metres > 0, got {tolerance!r}")
     res = forward_kinematics(_vector(lengths, m, "lengths"), robot["base_points"],
                              robot["platform_points"], start, pulleys=robot["pulleys"],
-                             residual_tol=tolerance)
+                             residual_tol=tolerance, free=motion.free)
     return FK(res.pose, res.status_name, int(res.iterations), float(res.residual))

@@ -263,3 +263,27 @@ def test_motion_pattern_gravity_tensions_balance_gravity_in_the_free_rows(
             assert np.max(np.abs(W @ tau + P[list(p.free)])) < 1e-9, alloc
             checked += 1
         assert checked >= 5
+
+
+def test_forward_kinematics_of_motion_patterns_solves_the_free_coordinates(
+        tmp_path: Path) -> None:
+    """``--lengths`` on planar4 (1R2T xy) and point_xz (2T xz): lengths written out here
+    with NumPy, ``|C_i - p - R D_i|`` (R about the plane's normal), give back the pose."""
+    import yaml
+
+    root = Path(__file__).resolve().parents[1] / "scenarios"
+    for name, pose, full in (("planar4.yaml", [0.6, 0.45, 0.2], lambda q: (q[0], q[1], 0.0, q[2])),
+                             ("point_xz.yaml", [0.1, -0.15], lambda q: (q[0], 0.0, q[1], 0.0))):
+        robot = yaml.safe_load((root / name).read_text())["robot"]
+        x, y, z, th = full(pose)
+        R = np.array([[np.cos(th), -np.sin(th), 0.0], [np.sin(th), np.cos(th), 0.0],
+                      [0.0, 0.0, 1.0]])
+        lengths = [float(np.linalg.norm(np.array(c["base"]) - np.array([x, y, z])
+                                        - R @ np.array(c["platform"])))
+                   for c in robot["cables"]]
+        r = _subprocess(str(root / name), "--lengths", ",".join(repr(v) for v in lengths),
+                        "-f", "json", cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        data = json.loads(r.stdout)
+        assert data["status"] == "converged" and len(data["pose"]) == len(pose)
+        np.testing.assert_allclose(data["pose"], pose, rtol=0, atol=1e-9)

@@ -201,16 +201,25 @@ def _ik_report(scenario: Any, robot: dict[str, Any], pose: list[float],
 
 
 def _fk_report(scenario: Any, lengths: list[float], guess: list[float],
-               tolerance: float | None) -> tuple[dict[str, Any], str, bool]:
+               tolerance: float | None, motion: MotionPattern
+               ) -> tuple[dict[str, Any], str, bool]:
+    """FK of ``lengths`` from ``guess`` (6 values, or the n free coordinates of
+    ``motion``): the pose in the same form."""
     from cdpr_cli import kinematics as kin
     from cdpr_cli.model.kinematics import DEFAULT_RESIDUAL_TOL
 
     tol = DEFAULT_RESIDUAL_TOL if tolerance is None else tolerance
     res = kin.fk(scenario, lengths, guess, tolerance=tol)
-    data = {"lengths": lengths, "guess": guess, "tolerance": tol, "pose": res.pose.tolist(),
-            "status": res.status, "iterations": res.iterations,
-            "residual": res.residual}
-    text = (f"pose (m, rad): {_fmt_row(res.pose)}\n"
+    pose = list(motion.reduce(res.pose.tolist()))
+    data: dict[str, Any] = {"lengths": lengths, "guess": guess, "tolerance": tol,
+                            "pose": pose, "status": res.status,
+                            "iterations": res.iterations, "residual": res.residual}
+    label = "pose (m, rad)"
+    if not motion.is_spatial:
+        data["motion"] = motion.label
+        data["dof_names"] = list(motion.names)
+        label = f"pose (m, rad; motion {motion.label}: {', '.join(motion.names)})"
+    text = (f"{label}: {_fmt_row(pose)}\n"
             f"status: {res.status} after {res.iterations} iterations, "
             f"max |l_i(pose) - l_i| = {res.residual:.3g} m\n")
     return data, text, res.converged
@@ -275,14 +284,11 @@ def command(
                             "options": model.allocator.options_model().model_dump()}
             data, text = _ik_report(sc, robot, _vector(pose, "--pose", motion.n), motion,
                                     catenary)
-        elif not motion.is_spatial:
-            fail(f"error: --lengths (forward kinematics) is not implemented for motion "
-                 f"{motion.label} yet; --pose works")
         else:
-            start = (_vector(guess, "--guess", 6) if guess is not None
-                     else list(loaded.model.initial.pose))
+            start = (_vector(guess, "--guess", motion.n) if guess is not None
+                     else list(motion.reduce(loaded.model.initial.pose)))
             data, text, ok = _fk_report(sc, _vector(lengths or "", "--lengths", m), start,
-                                        tolerance)
+                                        tolerance, motion)
         sys.stdout.write(to_json(data) + "\n" if fmt == "json" else text)
         if not ok:
             raise typer.Exit(EXIT_FAILED_RUN)

@@ -454,17 +454,20 @@ def forward_kinematics(lengths: FloatArray, base: FloatArray, platform: FloatArr
                        guess: FloatArray, *, pulleys: FloatArray | None = None,
                        max_iter: int = DEFAULT_MAX_ITER,
                        xtol: float = DEFAULT_XTOL,
-                       residual_tol: float = DEFAULT_RESIDUAL_TOL) -> FkResult:
+                       residual_tol: float = DEFAULT_RESIDUAL_TOL,
+                       free: tuple[int, ...] = (0, 1, 2, 3, 4, 5)) -> FkResult:
     """Pose (m, rad) whose cable lengths match ``lengths`` (m), starting from ``guess``.
 
     Never raises on bad lengths: the status says whether it converged (see
-    :func:`fk_solve_into` for the parameters).
+    :func:`fk_solve_into` for the parameters). ``free``: the pose coordinates solved for
+    (a motion pattern's); the others keep their value in ``guess``.
     """
     base, platform = _f64(base), _f64(platform)
     out = np.empty(6)
     status, it, res = fk_solve_into(_f64(lengths), base, platform, _table(pulleys),
                                     _f64(guess), out,
-                                    make_fk_work(base.shape[0]), int(max_iter), float(xtol),
+                                    make_fk_work(base.shape[0], free), int(max_iter),
+                                    float(xtol),
                                     float(residual_tol))
     return FkResult(out, int(status), int(it), float(res))
 

@@ -45,14 +45,20 @@ PLOTLY_VERSION = "4.1.1"
 
 DEFAULT_CAMERA: dict[str, Any] = {"eye": {"x": 1.6, "y": -1.6, "z": 0.7}}
 """The scene's camera: from the front right, a little above."""
+_ORTHO = {"type": "orthographic"}
 PLANE_CAMERAS: dict[str, dict[str, Any]] = {
-    "xy": {"eye": {"x": 0.0, "y": 0.0, "z": 2.2}, "up": {"x": 0.0, "y": 1.0, "z": 0.0}},
-    "xz": {"eye": {"x": 0.0, "y": -2.2, "z": 0.0}, "up": {"x": 0.0, "y": 0.0, "z": 1.0}},
-    "yz": {"eye": {"x": 2.2, "y": 0.0, "z": 0.0}, "up": {"x": 0.0, "y": 0.0, "z": 1.0}},
+    "xy": {"eye": {"x": 0.0, "y": 0.0, "z": 2.2}, "up": {"x": 0.0, "y": 1.0, "z": 0.0},
+           "projection": _ORTHO},
+    "xz": {"eye": {"x": 0.0, "y": -2.2, "z": 0.0}, "up": {"x": 0.0, "y": 0.0, "z": 1.0},
+           "projection": _ORTHO},
+    "yz": {"eye": {"x": 2.2, "y": 0.0, "z": 0.0}, "up": {"x": 0.0, "y": 0.0, "z": 1.0},
+           "projection": _ORTHO},
 }
 """A planar run's camera (by its motion pattern's plane): along the plane's normal, the
 plane's first axis to the right and its second up (xy seen from above, x right, y up;
-xz from the front, x right, z up; yz from +x, y right, z up), as ``cdpr animate``."""
+xz from the front, x right, z up; yz from +x, y right, z up), as ``cdpr animate``, with
+an orthographic projection so that the plane is drawn to scale (the reader can still
+rotate it)."""
 
 COORD_DECIMALS = 5  # 10 µm: the view cannot show less
 TENSION_DECIMALS = 2  # 0.01 N
