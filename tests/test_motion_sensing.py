@@ -25,6 +25,7 @@ SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 @pytest.mark.parametrize(("name", "locked"), [
     ("planar4", ("z", "phi_x", "phi_y")),
     ("point_xz", ("y", "phi_x", "phi_y", "phi_z")),
+    ("spherical", ("x", "y", "z")),
 ])
 def test_noise_free_encoders_reproduce_the_true_pose(name: str, locked: tuple[str, ...],
                                                      sensing: str, tmp_path: Path) -> None:
