@@ -36,11 +36,23 @@ class PlantSpec(Entry):
         Whether a centre of mass off the platform origin and swivel pulleys are modelled.
     work : str
         ``"module:function"`` making the step's scratch space for ``m`` cables.
+    pattern_kernel : str
+        ``"module:function"`` of the step on a motion pattern other than ``3R3T``
+        (:mod:`cdpr_cli.plant.restricted`).
+    spherical_kernel : str
+        The step on a pattern with three free rotations (``3R``), when it differs from
+        ``pattern_kernel``.
+    pattern_com_kernel : str
+        The step on a pattern with the centre of mass off the platform origin (empty:
+        not modelled; only models with ``models_offsets`` need it).
     """
 
     code: int = PAPER
     models_offsets: bool = True
     work: str = "cdpr_cli.plant.base:make_rk4_work"
+    pattern_kernel: str = "cdpr_cli.plant.restricted:kernel"
+    spherical_kernel: str = ""
+    pattern_com_kernel: str = ""
 
 
 @dataclass(frozen=True)
@@ -75,6 +87,10 @@ class CableModelSpec(Entry):
     work : str
         ``"module:function"`` making the scratch space of its ``step`` (empty: the
         dynamics model's).
+    pattern_step, pattern_record : str
+        The ``step`` and ``record`` of a cable model that replaces the plant step, on a
+        motion pattern other than ``3R3T`` (:mod:`cdpr_cli.plant.restricted`); empty
+        ``pattern_step`` with a ``step``: not modelled on n DOF (refused by the scenario).
     """
 
     code: int = IDEAL
@@ -87,17 +103,26 @@ class CableModelSpec(Entry):
     sags: bool = False
     cable_series: int = 0
     work: str = ""
+    pattern_step: str = ""
+    pattern_record: str = ""
+
+    @property
+    def on_patterns(self) -> bool:
+        """Whether the model runs on a motion pattern other than ``3R3T``."""
+        return not self.step or bool(self.pattern_step)
 
 
 _P = "cdpr_cli.plant."
 
 PLANTS: Registry[PlantSpec] = Registry("model", [
     PlantSpec("paper", "the paper's eq. (2)/(7): Euler-angle rates taken as the angular "
-              "velocity, constant body inertia", kernel=_P + "paper:kernel", code=PAPER),
+              "velocity, constant body inertia", kernel=_P + "paper:kernel", code=PAPER,
+              pattern_com_kernel=_P + "restricted:com_kernel"),
     PlantSpec("rigid_body", "exact Newton-Euler: omega = E(phi) phi_dot, world inertia "
               "R T R^T, gyroscopic term, unit quaternion inside the integrator",
               kernel=_P + "rigid_body:kernel", code=RIGID_BODY, models_offsets=False,
-              work=_P + "rigid_body:make_work"),
+              work=_P + "rigid_body:make_work",
+              spherical_kernel=_P + "restricted:rigid_kernel"),
 ])
 
 CABLE_MODELS: Registry[CableModelSpec] = Registry("cable model", [
@@ -109,7 +134,9 @@ CABLE_MODELS: Registry[CableModelSpec] = Registry("cable model", [
                    step=_P + "elastic:step_kernel", record=_P + "elastic:record_kernel",
                    code=ELASTIC, needs_substeps=True, applied_is_request=False,
                    has_winches=True, models_offsets=False, cable_series=4,
-                   work=_P + "elastic:make_work"),
+                   work=_P + "elastic:make_work",
+                   pattern_step=_P + "restricted:elastic_kernel",
+                   pattern_record=_P + "restricted:elastic_record"),
     CableModelSpec("catenary", "heavy elastic cables hanging in their vertical planes "
                    "(Irvine's elastic catenary), quasi-static, unstrained lengths set by ideal "
                    "winches every control period (cable_model: {type: catenary, "

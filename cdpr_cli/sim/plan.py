@@ -83,6 +83,12 @@ class RunPlan:
                 "cable_model": self.cable_model.name, "controller": self.controller.name,
                 "sensing": self.sensing.name, **self.motion_attrs()}
 
+    @property
+    def com_offset(self) -> bool:
+        """Whether the platform's centre of mass is off its origin."""
+        com = self.scenario.robot.platform.com
+        return com is not None and any(c != 0.0 for c in com)
+
     def motion_attrs(self) -> dict[str, Any]:
         """``motion`` and ``dof_names`` attributes, only for a pattern other than 3R3T (a
         6-DOF file keeps exactly its former attributes)."""
@@ -97,10 +103,19 @@ class RunPlan:
 
         alloc = (self.allocator.kernel if self.allocator.compiled
                  else "cdpr_cli.allocation.compiled:python_level_kernel")
-        if not self.motion.is_spatial:  # the restricted plant (ideal cables only)
+        if not self.motion.is_spatial:  # the restricted plant (cdpr_cli.plant.restricted)
+            cable, dyn = self.cable_model, self.dynamics
+            if cable.step:
+                step, record = cable.pattern_step, cable.pattern_record or cable.record
+            else:
+                spherical = len(self.motion.free_rotations) == 3
+                step = (dyn.spherical_kernel if spherical and dyn.spherical_kernel
+                        else dyn.pattern_kernel)
+                if self.com_offset and dyn.pattern_com_kernel:
+                    step = dyn.pattern_com_kernel
+                record = cable.record
             return Binding(alloc, self.allocator.user_ref, self.controller.kernel,
-                           self.controller.user_ref, self.sensing.kernel,
-                           "cdpr_cli.plant.restricted:kernel", self.cable_model.record,
+                           self.controller.user_ref, self.sensing.kernel, step, record,
                            reduced=True)
         return Binding(alloc, self.allocator.user_ref, self.controller.kernel,
                        self.controller.user_ref, self.sensing.kernel,
