@@ -84,14 +84,16 @@ class ElasticWork(NamedTuple):
     z: FloatArray  # (13 + 2m,)
     zs: FloatArray
     kz: FloatArray  # (4, 13 + 2m)
+    free: FloatArray  # (6,) 1 for a free pose coordinate (all ones but on a motion pattern)
 
 
-def make_work(m: int) -> ElasticWork:
-    """Scratch space for a robot with ``m`` cables."""
+def make_work(m: int, free: FloatArray | None = None) -> ElasticWork:
+    """Scratch space for a robot with ``m`` cables (``free``: a motion pattern's mask)."""
     n = NP + 2 * m
+    mask = np.ones(6) if free is None else np.asarray(free, dtype=np.float64).copy()
     return ElasticWork(np.zeros((6, m)), np.zeros((3, 3)), np.zeros(6), np.zeros(6),
                        np.zeros(m), np.zeros(3), np.zeros(m), np.zeros(m), np.zeros(m),
-                       np.zeros(2 * m), np.zeros(n), np.zeros(n), np.zeros((4, n)))
+                       np.zeros(2 * m), np.zeros(n), np.zeros(n), np.zeros((4, n)), mask)
 
 
 class Cables(NamedTuple):
@@ -253,17 +255,23 @@ def cable_forces_into(W: FloatArray, L: FloatArray, v0: float, v1: float, v2: fl
 
 @numba.njit(cache=True, inline="always")
 def elastic_step(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau_d: FloatArray,
-                 H: FloatArray, dt: float, substeps: int, wk: ElasticWork) -> None:
+                 H: FloatArray, dt: float, substeps: int, wk: ElasticWork,
+                 inertia_inv: FloatArray, rigid: bool, held: bool) -> None:
     """Advance platform (``X``, ``V``) and winches (``wk.winch``) by ``dt`` (s) in
-    ``substeps`` RK4 steps; desired tensions ``tau_d`` (N) and ``H`` held."""
+    ``substeps`` RK4 steps; desired tensions ``tau_d`` (N) and ``H`` held.
+
+    ``rigid``: the platform obeys the Newton-Euler equations (``held``: with its centre
+    fixed, a ``3R`` pattern), else the paper model with the rotational inertia inverse
+    ``inertia_inv`` (3, 3) and the pose rates of the coordinates that ``wk.free`` locks
+    zeroed (a motion pattern's restricted dynamics; the plant's own inverse and all ones
+    in 6 DOF).
+    """
     # tuple fields are read once and the stages run in this body (see plant.base.rk4_step)
-    mass, inertia, inertia_inv, gravity = plant.mass, plant.inertia, plant.inertia_inv, \
-        plant.gravity
+    mass, inertia, gravity = plant.mass, plant.inertia, plant.gravity
     base, platform = plant.base, plant.platform
-    rigid = plant.model == RIGID_BODY
     EA, damping, rest0, dr = cab.EA, cab.damping, cab.rest0, drive_of(cab)
     W, R, f, pose, L, omega, tau = wk.W, wk.R, wk.f, wk.pose, wk.length, wk.omega, wk.tau
-    z, zs, k, winch = wk.z, wk.zs, wk.kz, wk.winch
+    z, zs, k, winch, free = wk.z, wk.zs, wk.kz, wk.winch, wk.free
     m = tau_d.shape[0]
     n = NP + 2 * m
     platform_state_into(rigid, X, V, z)
@@ -292,11 +300,17 @@ def elastic_step(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau_d:
                 dz[NP + i] = zs[NP + m + i]
             if rigid:
                 rhs_given_w(mass, gravity, inertia, inertia_inv, zs, tau, H, W, R, f, dz)
+                if held:  # the centre is fixed: the joint carries the force rows
+                    for a in range(3):
+                        dz[a] = 0.0
+                        dz[7 + a] = 0.0
             else:
                 for a in range(6):
                     dz[a] = zs[6 + a]
                 acceleration_into(mass, inertia, inertia_inv, gravity, W, tau, H, zs[6:12], f,
                                   dz[6:12])
+                for a in range(6):
+                    dz[6 + a] *= free[a]
                 dz[12] = 0.0
         rk4_finish_into(z, k, h, n)
         if rigid:
@@ -390,7 +404,8 @@ def step_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: Fl
     """The closed loop's plant step with elastic cables: the platform (model
     ``plant.model``) and the winches; the desired tensions are ``wk.tau_d`` (set by
     :func:`record_kernel`), ``tau`` is not read."""
-    elastic_step(plant, cab, X, V, wk.tau_d, H, dt, substeps, wk)
+    elastic_step(plant, cab, X, V, wk.tau_d, H, dt, substeps, wk, plant.inertia_inv,
+                 plant.model == RIGID_BODY, False)
 
 
 @numba.njit(cache=True)

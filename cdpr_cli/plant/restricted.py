@@ -38,18 +38,13 @@ from numpy.typing import NDArray
 from cdpr_cli.model.dynamics import acceleration_into, com_wrench_into
 from cdpr_cli.model.geometry import cable_wrench_into, wrench_matrix_into
 from cdpr_cli.plant.base import Plant, make_rk4_work
-from cdpr_cli.plant.elastic import (
-    NP,
-    ElasticWork,
-    _cable_forces,
-)
+from cdpr_cli.plant.elastic import ElasticWork, elastic_step
 from cdpr_cli.plant.elastic import make_work as make_elastic_work
 from cdpr_cli.plant.elastic import record_kernel as elastic_record_kernel
 from cdpr_cli.plant.registry import RIGID_BODY
 from cdpr_cli.plant.rigid_body import (
     NY,
     RigidWork,
-    angular_velocity_into,
     normalise_quaternion,
     pose_from_state_into,
     pose_of_state_into,
@@ -287,7 +282,7 @@ def make_pattern_work(plant_code: int, cable_code: int, m: int, free: tuple[int,
     if com_offset:
         return make_com_work(m, free)
     if cable_code == ELASTIC:
-        return RestrictedElasticWork(make_elastic_work(m), mask, rot_inv)
+        return RestrictedElasticWork(make_elastic_work(m, mask), mask, rot_inv)
     if plant_code == RIGID_BODY and len([i for i in free if i >= 3]) == 3:
         return RestrictedRigidWork(make_rigid_work(m))
     return make_work(m, mask, rot_inv)
@@ -326,89 +321,19 @@ def rigid_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: Floa
     pose_from_state_into(y, X, V, R)
 
 
-@numba.njit(cache=True, inline="always")
-def _elastic_rhs(plant: Plant, cab: Any, z: FloatArray, tau_d: FloatArray, H: FloatArray,
-                 wk: ElasticWork, free: FloatArray, rot_inv: FloatArray, rigid: bool,
-                 dz: FloatArray) -> None:
-    """The right-hand side of :func:`cdpr_cli.plant.elastic._elastic_rhs` restricted to the
-    pattern: the paper model with the free rotations' inertia block and the locked rows
-    zeroed, or (``rigid``: ``rigid_body`` on ``3R``) the Newton-Euler rows with the
-    translation held."""
-    m = tau_d.shape[0]
-    pose, omega, tau, R = wk.pose, wk.omega, wk.tau, wk.R
-    if rigid:
-        pose_of_state_into(z, R, pose)
-        v = z[7:10]
-        for a in range(3):
-            omega[a] = z[10 + a]
-    else:
-        for a in range(6):
-            pose[a] = z[a]
-        v = z[6:9]
-        angular_velocity_into(z[3:6], z[9:12], omega)
-    theta, thetad = z[NP:NP + m], z[NP + m:NP + 2 * m]
-    _cable_forces(plant, cab, pose, v, omega, theta, thetad, tau_d, wk, tau,
-                  dz[NP + m:NP + 2 * m])
-    for i in range(m):
-        dz[NP + i] = thetad[i]
-    if rigid:
-        rhs_given_w(plant.mass, plant.gravity, plant.inertia, plant.inertia_inv, z, tau, H,
-                    wk.W, R, wk.f, dz)
-        for a in range(3):
-            dz[a] = 0.0
-            dz[7 + a] = 0.0
-    else:
-        for a in range(6):
-            dz[a] = z[6 + a]
-        acceleration_into(plant.mass, plant.inertia, rot_inv, plant.gravity, wk.W, tau, H,
-                          z[6:12], wk.f, dz[6:12])
-        for a in range(6):
-            dz[6 + a] *= free[a]
-        dz[12] = 0.0
-
-
 @numba.njit(cache=True)
 def elastic_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
                    H: FloatArray, dt: float, substeps: int, wk: RestrictedElasticWork) -> None:
     """Elastic cables on winches on a motion pattern: the step of
     :func:`cdpr_cli.plant.elastic.elastic_step` (desired tensions ``wk.elastic.tau_d``,
-    set by :func:`elastic_record`; ``tau`` is not read) with the restricted platform of
-    :func:`_elastic_rhs`: ``rigid_body`` on ``3R`` is Newton-Euler with the centre held,
-    every other case the restricted paper model (exact rigid-body dynamics for ``1R2T``,
-    ``2T`` and ``3T``, module docstring)."""
-    ew, free, rot_inv = wk.elastic, wk.free, wk.rot_inv
-    m = tau.shape[0]
-    n = NP + 2 * m
-    z, zs, k, winch, tau_d = ew.z, ew.zs, ew.kz, ew.winch, ew.tau_d
+    set by :func:`elastic_record`; ``tau`` is not read) with the restricted platform:
+    ``rigid_body`` on ``3R`` is Newton-Euler with the centre held, every other case the
+    restricted paper model (exact rigid-body dynamics for ``1R2T``, ``2T`` and ``3T``,
+    module docstring)."""
+    ew, free = wk.elastic, wk.free
     rigid = plant.model == RIGID_BODY and free[3] * free[4] * free[5] == 1.0
-    if rigid:
-        state_from_pose_into(X, V, z)
-    else:
-        for a in range(6):
-            z[a] = X[a]
-            z[6 + a] = V[a]
-        z[12] = 0.0
-    for i in range(2 * m):
-        z[NP + i] = winch[i]
-    h = dt / substeps
-    for _ in range(substeps):
-        _elastic_rhs(plant, cab, z, tau_d, H, ew, free, rot_inv, rigid, k[0])
-        for stage, c in ((1, 0.5), (2, 0.5), (3, 1.0)):
-            for a in range(n):
-                zs[a] = z[a] + c * h * k[stage - 1, a]
-            _elastic_rhs(plant, cab, zs, tau_d, H, ew, free, rot_inv, rigid, k[stage])
-        for a in range(n):
-            z[a] += h / 6.0 * (k[0, a] + 2.0 * k[1, a] + 2.0 * k[2, a] + k[3, a])
-        if rigid:
-            normalise_quaternion(z)
-    if rigid:
-        pose_from_state_into(z, X, V, ew.R)
-    else:
-        for a in range(6):
-            X[a] = z[a]
-            V[a] = z[6 + a]
-    for i in range(2 * m):
-        winch[i] = z[NP + i]
+    inv = plant.inertia_inv if rigid else wk.rot_inv
+    elastic_step(plant, cab, X, V, ew.tau_d, H, dt, substeps, ew, inv, rigid, rigid)
 
 
 @numba.njit(cache=True)
