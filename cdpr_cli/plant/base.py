@@ -97,6 +97,31 @@ def rk4_finish_into(z: FloatArray, k: FloatArray, h: float, n: int) -> None:
 
 
 @numba.njit(cache=True, inline="always")
+def rk4_pair_stage_into(X: FloatArray, V: FloatArray, kx: FloatArray, kv: FloatArray,
+                        stage: int, h: float, xs: FloatArray, vs: FloatArray) -> None:
+    """:func:`rk4_stage_into` for a state kept as pose ``X`` and rate ``V`` (6,) with their
+    stage rates ``kx``, ``kv`` (4, 6): into ``xs``, ``vs``."""
+    if stage == 0:
+        for a in range(6):
+            xs[a] = X[a]
+            vs[a] = V[a]
+    else:
+        c = 1.0 if stage == 3 else 0.5
+        for a in range(6):
+            xs[a] = X[a] + c * h * kx[stage - 1, a]
+            vs[a] = V[a] + c * h * kv[stage - 1, a]
+
+
+@numba.njit(cache=True, inline="always")
+def rk4_pair_finish_into(X: FloatArray, V: FloatArray, kx: FloatArray, kv: FloatArray,
+                         h: float) -> None:
+    """:func:`rk4_finish_into` for a state kept as pose ``X`` and rate ``V``."""
+    for a in range(6):
+        X[a] += h / 6.0 * (kx[0, a] + 2.0 * kx[1, a] + 2.0 * kx[2, a] + kx[3, a])
+        V[a] += h / 6.0 * (kv[0, a] + 2.0 * kv[1, a] + 2.0 * kv[2, a] + kv[3, a])
+
+
+@numba.njit(cache=True, inline="always")
 def rk4_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray, H: FloatArray,
              h: float, wk: Rk4Work) -> None:
     """Advance pose ``X`` (m, rad) and velocity ``V`` in place by ``h`` seconds."""
@@ -109,15 +134,7 @@ def rk4_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray, H: Flo
     W, R, f, kx, kv, xs, vs = wk.W, wk.R, wk.f, wk.kx, wk.kv, wk.xs, wk.vs
     at_origin = com[0] == 0.0 and com[1] == 0.0 and com[2] == 0.0
     for stage in range(4):
-        if stage == 0:
-            for a in range(6):
-                xs[a] = X[a]
-                vs[a] = V[a]
-        else:
-            c = 1.0 if stage == 3 else 0.5
-            for a in range(6):
-                xs[a] = X[a] + c * h * kx[stage - 1, a]
-                vs[a] = V[a] + c * h * kv[stage - 1, a]
+        rk4_pair_stage_into(X, V, kx, kv, stage, h, xs, vs)
         cable_wrench_into(xs, base, platform, pulleys, W, R)
         if at_origin:
             acceleration_into(mass, inertia, inertia_inv, gravity, W, tau, H, vs, f, kv[stage])
@@ -126,6 +143,4 @@ def rk4_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray, H: Flo
                                   f, kv[stage])
         for a in range(6):
             kx[stage, a] = vs[a]
-    for a in range(6):
-        X[a] += h / 6.0 * (kx[0, a] + 2.0 * kx[1, a] + 2.0 * kx[2, a] + kx[3, a])
-        V[a] += h / 6.0 * (kv[0, a] + 2.0 * kv[1, a] + 2.0 * kv[2, a] + kv[3, a])
+    rk4_pair_finish_into(X, V, kx, kv, h)

@@ -37,7 +37,12 @@ from numpy.typing import NDArray
 
 from cdpr_cli.model.dynamics import acceleration_into, com_wrench_into
 from cdpr_cli.model.geometry import cable_wrench_into, wrench_matrix_into
-from cdpr_cli.plant.base import Plant, make_rk4_work
+from cdpr_cli.plant.base import (
+    Plant,
+    make_rk4_work,
+    rk4_pair_finish_into,
+    rk4_pair_stage_into,
+)
 from cdpr_cli.plant.elastic import ElasticWork, elastic_step
 from cdpr_cli.plant.elastic import make_work as make_elastic_work
 from cdpr_cli.plant.elastic import record_kernel as elastic_record_kernel
@@ -111,23 +116,13 @@ def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray
     rot_inv, free = wk.rot_inv, wk.free
     for _ in range(substeps):
         for stage in range(4):
-            if stage == 0:
-                for a in range(6):
-                    xs[a] = X[a]
-                    vs[a] = V[a]
-            else:
-                c = 1.0 if stage == 3 else 0.5
-                for a in range(6):
-                    xs[a] = X[a] + c * h * kx[stage - 1, a]
-                    vs[a] = V[a] + c * h * kv[stage - 1, a]
+            rk4_pair_stage_into(X, V, kx, kv, stage, h, xs, vs)
             cable_wrench_into(xs, base, platform, pulleys, W, R)
             acceleration_into(mass, inertia, rot_inv, gravity, W, tau, H, vs, f, kv[stage])
             for a in range(6):
                 kv[stage, a] *= free[a]
                 kx[stage, a] = vs[a]
-        for a in range(6):
-            X[a] += h / 6.0 * (kx[0, a] + 2.0 * kx[1, a] + 2.0 * kx[2, a] + kx[3, a])
-            V[a] += h / 6.0 * (kv[0, a] + 2.0 * kv[1, a] + 2.0 * kv[2, a] + kv[3, a])
+        rk4_pair_finish_into(X, V, kx, kv, h)
 
 
 class RestrictedComWork(NamedTuple):
@@ -198,15 +193,7 @@ def com_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatA
     m = tau.shape[0]
     for _ in range(substeps):
         for stage in range(4):
-            if stage == 0:
-                for a in range(6):
-                    xs[a] = X[a]
-                    vs[a] = V[a]
-            else:
-                c = 1.0 if stage == 3 else 0.5
-                for a in range(6):
-                    xs[a] = X[a] + c * h * kx[stage - 1, a]
-                    vs[a] = V[a] + c * h * kv[stage - 1, a]
+            rk4_pair_stage_into(X, V, kx, kv, stage, h, xs, vs)
             cable_wrench_into(xs, base, platform, pulleys, W, R)  # R: rotation at xs
             for a in range(6):
                 s = H[a]
@@ -225,9 +212,7 @@ def com_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatA
                 kx[stage, a] = vs[a]
             for r in range(n):
                 kv[stage, idx[r]] = A[r, n]
-        for a in range(6):
-            X[a] += h / 6.0 * (kx[0, a] + 2.0 * kx[1, a] + 2.0 * kx[2, a] + kx[3, a])
-            V[a] += h / 6.0 * (kv[0, a] + 2.0 * kv[1, a] + 2.0 * kv[2, a] + kv[3, a])
+        rk4_pair_finish_into(X, V, kx, kv, h)
 
 
 @numba.njit(cache=True, inline="always")
