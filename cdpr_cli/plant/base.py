@@ -66,11 +66,8 @@ class Rk4Work(NamedTuple):
     vs: FloatArray  # (6,) stage velocity
 
 
-def make_rk4_work(m: int, free: FloatArray | None = None,
-                  rot_inv: FloatArray | None = None) -> Rk4Work:
-    """Scratch space for a robot with ``m`` cables; ``free`` and ``rot_inv`` are the tables
-    of a motion pattern's restricted dynamics (:func:`cdpr_cli.plant.restricted.tables`;
-    default: all six coordinates free, unused by the 6-DOF kernels)."""
+def make_rk4_work(m: int) -> Rk4Work:
+    """Scratch space for a robot with ``m`` cables."""
     return Rk4Work(np.zeros((6, m)), np.zeros((3, 3)), np.zeros(6), np.zeros((4, 6)),
                    np.zeros((4, 6)), np.zeros(6), np.zeros(6))
 

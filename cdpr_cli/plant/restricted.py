@@ -40,8 +40,10 @@ from cdpr_cli.model.geometry import cable_wrench_into, wrench_matrix_into
 from cdpr_cli.plant.base import (
     Plant,
     make_rk4_work,
+    rk4_finish_into,
     rk4_pair_finish_into,
     rk4_pair_stage_into,
+    rk4_stage_into,
 )
 from cdpr_cli.plant.elastic import ElasticWork, elastic_step
 from cdpr_cli.plant.elastic import make_work as make_elastic_work
@@ -287,21 +289,14 @@ def rigid_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: Floa
     h = dt / substeps
     for _ in range(substeps):
         for stage in range(4):
-            if stage == 0:
-                for a in range(NY):
-                    ys[a] = y[a]
-            else:
-                c = 1.0 if stage == 3 else 0.5
-                for a in range(NY):
-                    ys[a] = y[a] + c * h * k[stage - 1, a]
+            rk4_stage_into(y, k, stage, h, NY, ys)
             pose_of_state_into(ys, R, pose)
             wrench_matrix_into(pose, base, platform, W, R)
             rhs_given_w(mass, g, T, Tinv, ys, tau, H, W, R, f, k[stage])
             for a in range(3):  # the centre is fixed: the joint carries the force rows
                 k[stage, a] = 0.0
                 k[stage, 7 + a] = 0.0
-        for a in range(NY):
-            y[a] += h / 6.0 * (k[0, a] + 2.0 * k[1, a] + 2.0 * k[2, a] + k[3, a])
+        rk4_finish_into(y, k, h, NY)
         normalise_quaternion(y)
     pose_from_state_into(y, X, V, R)
 
