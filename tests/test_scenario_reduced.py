@@ -112,19 +112,20 @@ def test_bad_motion_is_the_only_error(tmp_path: Path, motion: str, message: str)
 
 
 def test_features_not_modelled_on_n_dof_are_refused(tmp_path: Path) -> None:
-    text = PLANAR.replace("    mass: 10.0 ", "    com: [0.0, 0.01, 0.0]\n    mass: 10.0 ")
-    r = _validate(text, tmp_path, "--no-preflight")
-    assert r.returncode == 2 and "robot.platform.com: motion 1R2T (xy)" in r.stderr
     cat = (SCENARIOS / "point_xz.yaml").read_text().replace(
         "  tension: {min: 5.0", "  cable_model: {type: catenary, mass_per_length: 0.01}\n"
         "  tension: {min: 5.0")
     r = _validate(cat, tmp_path, "--no-preflight")
     assert r.returncode == 2 and "robot.cable_model.type: motion 2T (xz) is simulated with " \
         "ideal or elastic cables only" in r.stderr, r.stderr
-    # rigid_body on 3R, elastic cables and encoders are modelled on n DOF
+    # rigid_body on 3R, elastic cables, encoders and an offset centre of mass are modelled
+    # on n DOF
     sph = (SCENARIOS / "spherical.yaml").read_text().replace(
         "seed: 0", "simulation: {model: rigid_body}\nsensing: {type: ekf}\nseed: 0")
     r = _validate(sph, tmp_path, "--no-preflight")
+    assert r.returncode == 0, r.stderr
+    com = PLANAR.replace("    mass: 10.0 ", "    com: [0.0, 0.01, 0.0]\n    mass: 10.0 ")
+    r = _validate(com, tmp_path, "--no-preflight")
     assert r.returncode == 0, r.stderr
 
 

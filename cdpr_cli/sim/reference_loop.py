@@ -345,7 +345,7 @@ def simulate_reference(scenario: Scenario, allocator: str | None = None) -> dict
                    H: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``(Xd, Xdd)`` of ``A Xdd + Q(Xd) Xd = W(X) tau + P + H``."""
         rhs = wrench_matrix(x, base, platform) @ tau + P + H - coriolis(inertia, v)
-        return v, np.linalg.solve(A, rhs)
+        return v, np.asarray(np.linalg.solve(A, rhs), dtype=np.float64)
 
     names6 = ("pose", "velocity", "measured_pose", "measured_velocity", "reference_pose",
               "reference_velocity", "reference_acceleration", "sliding_surface", "wrench",
