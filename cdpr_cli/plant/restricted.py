@@ -36,27 +36,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cdpr_cli.model.dynamics import acceleration_into, com_wrench_into
-from cdpr_cli.model.geometry import cable_wrench_into, wrench_matrix_into
+from cdpr_cli.model.geometry import cable_wrench_into
 from cdpr_cli.plant.base import (
     Plant,
     make_rk4_work,
-    rk4_finish_into,
     rk4_pair_finish_into,
     rk4_pair_stage_into,
-    rk4_stage_into,
 )
 from cdpr_cli.plant.elastic import ElasticWork, elastic_step
 from cdpr_cli.plant.elastic import make_work as make_elastic_work
 from cdpr_cli.plant.elastic import record_kernel as elastic_record_kernel
 from cdpr_cli.plant.registry import RIGID_BODY
 from cdpr_cli.plant.rigid_body import (
-    NY,
     RigidWork,
-    normalise_quaternion,
-    pose_from_state_into,
-    pose_of_state_into,
-    rhs_given_w,
-    state_from_pose_into,
+    rigid_body_step,
 )
 from cdpr_cli.plant.rigid_body import make_work as make_rigid_work
 
@@ -281,24 +274,7 @@ def rigid_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: Floa
     """``rigid_body`` on ``3R``: the Newton-Euler step of
     :func:`cdpr_cli.plant.rigid_body.rigid_body_step` (quaternion state, world angular
     velocity, gyroscopic term) with the position ``X[:3]`` held (its rates zero)."""
-    mass, g, T, Tinv = plant.mass, plant.gravity, plant.inertia, plant.inertia_inv
-    base, platform = plant.base, plant.platform
-    rw = wk.rigid
-    W, R, f, pose, y, ys, k = rw.W, rw.R, rw.f, rw.pose, rw.y, rw.ys, rw.ky
-    state_from_pose_into(X, V, y)
-    h = dt / substeps
-    for _ in range(substeps):
-        for stage in range(4):
-            rk4_stage_into(y, k, stage, h, NY, ys)
-            pose_of_state_into(ys, R, pose)
-            wrench_matrix_into(pose, base, platform, W, R)
-            rhs_given_w(mass, g, T, Tinv, ys, tau, H, W, R, f, k[stage])
-            for a in range(3):  # the centre is fixed: the joint carries the force rows
-                k[stage, a] = 0.0
-                k[stage, 7 + a] = 0.0
-        rk4_finish_into(y, k, h, NY)
-        normalise_quaternion(y)
-    pose_from_state_into(y, X, V, R)
+    rigid_body_step(plant, X, V, tau, H, dt, substeps, wk.rigid, True)
 
 
 @numba.njit(cache=True)

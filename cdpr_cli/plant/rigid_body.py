@@ -229,9 +229,11 @@ def platform_state_out(rigid: bool, z: FloatArray, X: FloatArray, V: FloatArray,
 
 @numba.njit(cache=True, inline="always")
 def rigid_body_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray,
-                    H: FloatArray, dt: float, substeps: int, wk: RigidWork) -> None:
+                    H: FloatArray, dt: float, substeps: int, wk: RigidWork,
+                    held: bool = False) -> None:
     """Advance pose ``X`` (m, rad) and its derivative ``V`` by ``dt`` (s) in ``substeps``
-    RK4 steps of the Newton-Euler equations; ``tau`` (N) and ``H`` (N, N m) held."""
+    RK4 steps of the Newton-Euler equations; ``tau`` (N) and ``H`` (N, N m) held.
+    ``held``: the centre is fixed (a ``3R`` pattern), its rates are zero."""
     # tuple fields are read once and the stages run in this body (see plant.base.rk4_step)
     mass, g, T, Tinv = plant.mass, plant.gravity, plant.inertia, plant.inertia_inv
     base, platform = plant.base, plant.platform
@@ -244,6 +246,10 @@ def rigid_body_step(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray,
             pose_of_state_into(ys, R, pose)
             wrench_matrix_into(pose, base, platform, W, R)
             rhs_given_w(mass, g, T, Tinv, ys, tau, H, W, R, f, k[stage])
+            if held:  # the joint carries the force rows
+                for a in range(3):
+                    k[stage, a] = 0.0
+                    k[stage, 7 + a] = 0.0
         rk4_finish_into(y, k, h, NY)
         normalise_quaternion(y)
     pose_from_state_into(y, X, V, R)
