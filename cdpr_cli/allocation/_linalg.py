@@ -32,12 +32,20 @@ class LsqWork(NamedTuple):
     ivec: IntArray  # (2, n): perm, perm2
 
 
+# The routines the allocators share are compiled for one signature each, when this module
+# is imported. Lazily typed, numba compiles a routine once per literal argument its callers
+# pass (a constant 0 count, True/False pivoting): five copies of the QR, measured.
+_F1, _F2, _I1 = numba.float64[::1], numba.float64[:, ::1], numba.int64[::1]
+_I = numba.int64
+_LSQ = numba.typeof(LsqWork(np.zeros((1, 1, 1)), np.zeros((1, 1)), np.zeros((1, 1), np.int64)))
+
+
 def make_lsq_work(n: int) -> LsqWork:
     """Scratch space for least-squares problems with at most ``n`` rows and ``n`` columns."""
     return LsqWork(np.zeros((4, n, n)), np.zeros((4, n)), np.zeros((2, n), np.int64))
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(_I(_F2, _I, _I, _F2, _F1, _I1, numba.boolean), cache=True, error_model="numpy")
 def householder_qr(M: FloatArray, nr: int, nc: int, V: FloatArray, beta: FloatArray,
                    perm: IntArray, pivot: bool) -> int:
     """Factorise ``M[:nr, :nc] P = Q R`` in place; return the numerical rank.
@@ -101,7 +109,7 @@ def householder_qr(M: FloatArray, nr: int, nc: int, V: FloatArray, beta: FloatAr
     return kmax
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(numba.void(_F2, _F1, _I, _I, _F1), cache=True, error_model="numpy")
 def apply_qt(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> None:
     """``x[:nr] <- Q^T x`` for the first ``k`` reflectors of :func:`householder_qr`."""
     for j in range(k):
@@ -113,7 +121,7 @@ def apply_qt(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) ->
             x[r] -= s * V[r, j]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(numba.void(_F2, _F1, _I, _I, _F1), cache=True, error_model="numpy")
 def apply_q(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> None:
     """``x[:nr] <- Q x`` for the first ``k`` reflectors of :func:`householder_qr`."""
     for j in range(k - 1, -1, -1):
@@ -125,7 +133,8 @@ def apply_q(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> 
             x[r] -= s * V[r, j]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(numba.void(_F2, _F2, _F1, _I1, _I, _I, _F1, _F1), cache=True,
+            error_model="numpy")
 def minnorm_from_wide_qr(R: FloatArray, V: FloatArray, beta: FloatArray, perm: IntArray,
                          nr: int, nc: int, b: FloatArray, w: FloatArray) -> None:
     """Minimum-norm solution ``w`` (nc,) of ``A w = b`` from ``A^T P = Q R`` of full rank nr.
@@ -194,7 +203,7 @@ def cholesky_solve(L: FloatArray, n: int, z: FloatArray) -> None:
         z[a] = s / L[a, a]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(_I(_F2, _I1, _I, _F1, _F1, _LSQ), cache=True, error_model="numpy")
 def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: FloatArray,
                   wk: LsqWork) -> int:
     """Minimum-norm least-squares solution of ``A[:, cols[:nc]] z = b``; return the rank.

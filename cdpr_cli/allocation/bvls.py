@@ -569,7 +569,9 @@ def project_nearest(W: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArr
     return status
 
 
-@numba.njit(cache=True, error_model="numpy")
+# inlined into the family kernel: one call level less to compile (numba links, optimises
+# and generates code for every callee again at each level above it)
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def bvls_nearest(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                  ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int) -> int:
     """Minimiser of ``||W tau - U||`` within bounds nearest ``ref`` into ``out`` (N).

@@ -511,8 +511,10 @@ def capacity_margin(
     tension_bounds: tuple[ArrayLike, ArrayLike] | None = None,
     rank_tol: float = RANK_TOL,
     settle: bool = True,
+    parallel: bool = True,
 ) -> MarginResult:
-    """Capacity margins of poses (compiled, parallel over the numba thread pool).
+    """Capacity margins of poses (compiled; parallel over the numba thread pool unless
+    ``parallel`` is False).
 
     Parameters
     ----------
@@ -532,6 +534,10 @@ def capacity_margin(
         Relative pivot threshold below which W counts as rank deficient.
     settle : bool
         Resolve rank-deficient poses by LP (default); if False they stay NaN.
+    parallel : bool
+        Use the parallel kernel (default). False computes the same margins with the serial
+        kernel, which compiles in a fraction of the time: for a few thousand poses, as in a
+        path check before a run, the compile is most of the cost.
 
     Returns
     -------
@@ -556,10 +562,17 @@ def capacity_margin(
     tables = subset_tables(robot.n_cables)
     margin = np.empty(n)
     status = np.empty(n, dtype=np.int8)
-    if n:
+    if n and parallel:
         _margins_of_poses(P, c, h, robot.base, robot.platform, robot.pulleys, tmin, tmax,
                           1.0 / robot.moment_length, tables.s, tables.missing, tables.nonbasis,
                           float(rank_tol), min(n, 16 * numba.get_num_threads()), margin, status)
+    elif n:
+        from cdpr_cli.model.geometry import cable_wrench_matrices
+
+        _margins_of_matrices(cable_wrench_matrices(P, robot.base, robot.platform,
+                                                   robot.pulleys),
+                             c, h, tmin, tmax, 1.0 / robot.moment_length, tables.s,
+                             tables.missing, tables.nonbasis, float(rank_tol), margin, status)
     bad = status == STATUS_RANK_DEFICIENT
     if settle and np.any(bad):
         from cdpr_cli.model.geometry import cable_wrench_matrices

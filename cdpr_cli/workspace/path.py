@@ -183,7 +183,7 @@ def check_poses(
             rank[finite] = sres.rank_deficient
         res = MarginResult(m_all, rank, robot.moment_length)
     else:
-        res = capacity_margin(P, robot, U, h)
+        res = capacity_margin(P, robot, U, h, parallel=False)
     # NaN/inf never compares below a facet offset, so the kernel could call it feasible:
     # a pose or wrench that is not finite is never feasible (margin NaN -> margin >= 0 False)
     margin = np.where(np.all(np.isfinite(P), axis=1) & np.all(np.isfinite(U), axis=1),
