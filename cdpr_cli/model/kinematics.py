@@ -37,11 +37,11 @@ from cdpr_cli.allocation._linalg import (
     normal_equations_into,
 )
 from cdpr_cli.model.geometry import (
+    _entries,
     _pulley_cable,
     cable_lengths_pulley_into,
     cable_wrench_into,
     no_pulleys,
-    rotation_into,
 )
 
 FloatArray = NDArray[np.float64]
@@ -123,9 +123,13 @@ def length_jacobian_into(pose: FloatArray, base: FloatArray, platform: FloatArra
     which is minus the length's gradient there too.
     """
     has_pulleys = pulleys.shape[0] > 0
-    rotation_into(pose[3:6], R)
+    # R as rotation_into writes it, from the same sines and cosines E needs (each once)
     cy, sy = np.cos(pose[4]), np.sin(pose[4])
     cz, sz = np.cos(pose[5]), np.sin(pose[5])
+    rows = _entries(np.cos(pose[3]), np.sin(pose[3]), cy, sy, cz, sz)
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = rows[i][j]
     # columns of E: world axes of the three Euler rotations
     e00, e10, e20 = cz * cy, sz * cy, -sy
     e01, e11 = -sz, cz
