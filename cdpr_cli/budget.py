@@ -140,7 +140,7 @@ def estimate_run(scenario: Scenario) -> RunEstimate:
     from cdpr_cli.sensing.registry import get_sensing
 
     sensing = get_sensing(scenario.sensing.type) if scenario.sensing else None
-    per_sample = sample_bytes(m, get_cable_model(scenario.robot.cable_model.type).cable_series,
+    per_sample = sample_bytes(m, len(get_cable_model(scenario.robot.cable_model.type).series),
                               sensing is not None and sensing.records_lengths)
     chunk = rows * (per_sample + 8 * (6 * max(n_random, 1) + 12 + m))  # buffers + noise
     n = max(m, 6)

@@ -379,9 +379,15 @@ def render_results_file() -> str:
     out += ["", "## Per-sample datasets", "",
             "One row per sample (N rows); `(N, 6)` for poses and wrenches, `(N, m)` per "
             "cable.", "", "| dataset | units | meaning | written |", "| --- | --- | --- | --- |"]
-    rows = [(name, units, w.SERIES_DOCS[key],
-             ("elastic and catenary cables" if key == "rest_length" else "elastic cables")
-             if key in w.ELASTIC_ONLY else "always")
+    from cdpr_cli.plant.registry import CABLE_MODELS
+
+    def written(key: str) -> str:
+        if key not in w.CABLE_MODEL_SERIES:
+            return "always"
+        models = [spec.name for spec in CABLE_MODELS if key in spec.series]
+        return " and ".join(models) + " cables"
+
+    rows = [(name, units, w.SERIES_DOCS[key], written(key))
             for key, (name, units) in w.SERIES.items()]
     rows.append((w.FEASIBLE[0], w.FEASIBLE[1], w.FEASIBLE_DOC, "always"))
     rows += [(name, units, w.SERIES_DOCS[key], "encoder sensing")

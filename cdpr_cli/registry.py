@@ -131,6 +131,11 @@ class Registry(Generic[E]):
         except KeyError:
             raise UnknownNameError(self.family, name, list(found)) from None
 
+    def find(self, name: str) -> E | None:
+        """The entry called ``name``, or None (for names read from a results file, which
+        another version or installation may have written)."""
+        return self._all().get(name)
+
     def names(self) -> list[str]:
         """Names of all members, built-ins first, then plugins."""
         return list(self._all())

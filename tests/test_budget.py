@@ -173,6 +173,6 @@ def test_file_estimate_counts_the_cable_models_series(tmp_path: Path, cables: st
     from cdpr_cli.budget import sample_bytes
     from cdpr_cli.plant.registry import get_cable_model
 
-    k = get_cable_model(model.robot.cable_model.type).cable_series
+    k = len(get_cable_model(model.robot.cable_model.type).series)
     assert k == (1 if "catenary" in cables else 4)
     assert sample_bytes(8, k) - sample_bytes(8, 0) == 8 * 8 * k

@@ -125,8 +125,10 @@ def allocate_batch(method: str, W: ArrayLike, U: ArrayLike, tension_min: ArrayLi
     """
     spec = get_allocator(method)
     opts = spec.options(**options)
-    W = np.ascontiguousarray(W, dtype=np.float64)
-    U = np.ascontiguousarray(U, dtype=np.float64)
+    # contiguous and writable: a read-only view would make numba compile the allocator once
+    # more for that type (and the shared QR routines have one signature each)
+    W = np.require(W, np.float64, ["C", "W"])
+    U = np.require(U, np.float64, ["C", "W"])
     if W.ndim != 3 or not 1 <= W.shape[1] <= 6 or U.shape != W.shape[:2]:
         raise ValueError(f"expected W (K, n, m) and U (K, n), n <= 6; got {W.shape} and "
                          f"{U.shape}")

@@ -276,7 +276,9 @@ def command(
             model = loaded.model
             cm = model.robot.cable_model
             catenary = None
-            if cm.type == "catenary":
+            from cdpr_cli.plant.registry import get_cable_model
+
+            if get_cable_model(cm.type).sags:
                 catenary = {"mass_per_length": float(cm.mass_per_length or 0.0),
                             "EA": [c.EA if c.EA is not None else cm.EA
                                    for c in model.robot.cables],

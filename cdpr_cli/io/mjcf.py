@@ -157,7 +157,9 @@ def scenario_mjcf(scenario: Any) -> str:
           'rgba="1 0 0 1"/>')
     w("    </body>")
     w("  </worldbody>")
-    elastic = robot.cable_model.type == "elastic"
+    # springs for cables on simulated winches: a validated scenario has `winches` exactly
+    # when its cable model has them (elastic); catenary cables export as straight tendons
+    elastic = robot.winches is not None
     lengths = cable_lengths_pulley(pose, base, platform,
                                    InterferenceModel.from_scenario(scenario).pulleys)
     w("  <tendon>")

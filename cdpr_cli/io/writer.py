@@ -60,8 +60,9 @@ SERIES: dict[str, tuple[str, str]] = {
     "winch_speed": ("winch/speed", "rad/s"),
     "winch_torque": ("winch/torque", "N m (at the drum, positive reels cable in)"),
 }
-ELASTIC_ONLY = ("rest_length", "winch_angle", "winch_speed", "winch_torque")
-"""Series written only when the root attribute ``cable_model`` is ``elastic``."""
+CABLE_MODEL_SERIES = ("rest_length", "winch_angle", "winch_speed", "winch_torque")
+"""Series written only when the run's cable model records them (its registry entry's
+``series``, :mod:`cdpr_cli.plant.registry`)."""
 FEASIBLE = ("allocation/feasible", "1 (bool)")
 SENSING_SERIES: dict[str, tuple[str, str]] = {
     "sensed_lengths": ("sensing/lengths", "m"),
@@ -256,7 +257,7 @@ class ResultsWriter:
                  scenario_text: str, scenario_resolved: str,
                  robot: dict[str, NDArray[np.float64] | float],
                  inputs: Iterable[str | os.PathLike[str]] = (), sensing: bool = False,
-                 covariance: bool = False) -> None:
+                 covariance: bool = False, cable_series: Iterable[str] = ()) -> None:
         import h5py
 
         self.path = check_output(path, inputs)
@@ -267,7 +268,7 @@ class ResultsWriter:
         self.f = h5py.File(self.tmp, "w", rdcc_nbytes=0)
         try:
             self._layout(n_planned, n_cables, attrs, scenario_text, scenario_resolved, robot,
-                         sensing, covariance)
+                         sensing, covariance, frozenset(cable_series))
         except BaseException:
             self.abort()
             raise
@@ -275,7 +276,7 @@ class ResultsWriter:
     def _layout(self, n_planned: int, n_cables: int, attrs: dict[str, Any],
                 scenario_text: str, scenario_resolved: str,
                 robot: dict[str, NDArray[np.float64] | float], sensing: bool = False,
-                covariance: bool = False) -> None:
+                covariance: bool = False, cable_series: frozenset[str] = frozenset()) -> None:
         import h5py
 
         f = self.f
@@ -296,14 +297,13 @@ class ResultsWriter:
         rows = max(1, min(n_planned, 8192))
         widths = {"tension_requested": n_cables, "tension_applied": n_cables,
                   "angular_velocity": 3, "sensed_lengths": n_cables, "estimate_covariance": 12,
-                  **{k: n_cables for k in ("cable_length", "cable_velocity", *ELASTIC_ONLY)}}
+                  **{k: n_cables for k in ("cable_length", "cable_velocity", *CABLE_MODEL_SERIES)}}
         self.datasets = {}
         series = {**SERIES, **SENSING_SERIES} if sensing else dict(SERIES)
         if covariance:
             series.update(ESTIMATOR_SERIES)
         for field, (name, units) in series.items():
-            if field in ELASTIC_ONLY and attrs.get("cable_model") != "elastic" and not (
-                    field == "rest_length" and attrs.get("cable_model") == "catenary"):
+            if field in CABLE_MODEL_SERIES and field not in cable_series:
                 continue
             width = widths.get(field, 6)
             scalar = field in ("time", "residual", "status", "solve_time", "fk_status")

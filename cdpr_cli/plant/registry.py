@@ -80,10 +80,11 @@ class CableModelSpec(Entry):
     sags : bool
         Whether the cables hang in catenaries (the encoders then count unstrained length
         and their forward kinematics is the catenary's).
-    cable_series : int
-        Per-cable float64 series it records beyond the ideal cables' (elastic: rest
-        lengths, drum angles, rates, torques; catenary: rest lengths), for the run-size
-        estimate of :mod:`cdpr_cli.budget`.
+    series : tuple of str
+        The per-cable series it records beyond the ideal cables' (names of
+        :data:`cdpr_cli.io.writer.SERIES`; elastic: rest lengths, drum angles, rates,
+        torques; catenary: rest lengths): what the results file holds and the run-size
+        estimate of :mod:`cdpr_cli.budget` counts.
     work : str
         ``"module:function"`` making the scratch space of its ``step`` (empty: the
         dynamics model's).
@@ -101,7 +102,7 @@ class CableModelSpec(Entry):
     has_winches: bool = False
     models_offsets: bool = True
     sags: bool = False
-    cable_series: int = 0
+    series: tuple[str, ...] = ()
     work: str = ""
     pattern_step: str = ""
     pattern_record: str = ""
@@ -133,7 +134,8 @@ CABLE_MODELS: Registry[CableModelSpec] = Registry("cable model", [
                    "(cable_model: elastic, winches: ...)", setup=_P + "cables:build_cables",
                    step=_P + "elastic:step_kernel", record=_P + "elastic:record_kernel",
                    code=ELASTIC, needs_substeps=True, applied_is_request=False,
-                   has_winches=True, models_offsets=False, cable_series=4,
+                   has_winches=True, models_offsets=False,
+                   series=("rest_length", "winch_angle", "winch_speed", "winch_torque"),
                    work=_P + "elastic:make_work",
                    pattern_step=_P + "restricted:elastic_kernel",
                    pattern_record=_P + "restricted:elastic_record"),
@@ -143,7 +145,8 @@ CABLE_MODELS: Registry[CableModelSpec] = Registry("cable model", [
                    "mass_per_length: ...})", setup=_P + "cables:build_cables",
                    step=_P + "catenary:step_kernel", record=_P + "catenary:record_kernel",
                    code=CATENARY, needs_substeps=True, applied_is_request=False,
-                   models_offsets=False, sags=True, cable_series=1, work=_P + "catenary:make_work"),
+                   models_offsets=False, sags=True, series=("rest_length",),
+                   work=_P + "catenary:make_work"),
 ])
 
 

@@ -80,11 +80,19 @@ def _fields(d: Mapping[str, Any] | None, skip: tuple[str, ...] = ()) -> str:
 
 def _cables_row(run: RunResults) -> str:
     """The cable model and, for elastic cables, its parameters and the winches'."""
+    from cdpr_cli.plant.registry import CABLE_MODELS
+
     robot = run.scenario_resolved.get("robot", {})
     model = robot.get("cable_model") or {}
     kind = str(run.attrs.get("cable_model", model.get("type", "ideal")))
-    if kind != "elastic":
-        return "ideal (inextensible; the plant applies the request clipped to [0, max])"
+    spec = CABLE_MODELS.find(kind)
+    if spec is None:
+        return kind
+    if spec.sags:
+        return (f"{kind}: mass per length = {model.get('mass_per_length')} kg/m, "
+                f"EA = {model.get('EA')} N ({spec.summary})")
+    if not spec.has_winches:
+        return f"{kind} ({spec.summary})"
     text = f"elastic: EA = {model.get('EA')} N, damping = {model.get('damping')} N s"
     overrides = sum(1 for c in robot.get("cables", [])
                     if c.get("EA") is not None or c.get("damping") is not None)

@@ -93,7 +93,8 @@ ELASTIC_STATS: tuple[Stat, ...] = (
     Stat("tension_tracking_max", "Tracking error max", "N", False),
     Stat("tension_tracking_rms", "Tracking error RMS", "N", False),
 )
-"""Statistics added when a run of the table has elastic cables. With ideal cables the
+"""Statistics added when a run of the table has cables on simulated winches (elastic;
+the cable model's ``has_winches``). With ideal cables the
 applied tension is the request clipped to [0, max], so the tracking error is 0 and an
 applied tension can leave [min, max] only where the request did (already counted as a
 bound violation): the columns would repeat what the table says."""
@@ -130,7 +131,7 @@ class RunBlock:
         Counts from the file (``None`` when the file lacks them; see
         :data:`cdpr_cli.io.writer.METRIC_DOCS`).
     cable_model : str
-        ``"ideal"`` or ``"elastic"`` (root attribute ``cable_model``).
+        The cable model's name (root attribute ``cable_model``).
     applied_bound_violations : int or None
         Steps with an applied tension outside [min, max].
     applied_bound_excess_max, tension_tracking_max, tension_tracking_rms : float or None
@@ -420,7 +421,10 @@ class ComparisonTable:
         """The statistics shown: :data:`STATS`, :data:`ELASTIC_STATS` when a run has elastic
         cables, and :data:`COLLIDING` when a run recorded interference."""
         stats = STATS
-        if any(b.cable_model == "elastic" for b in self.blocks):
+        from cdpr_cli.plant.registry import CABLE_MODELS
+
+        specs = [CABLE_MODELS.find(b.cable_model) for b in self.blocks]
+        if any(spec is not None and spec.has_winches for spec in specs):
             stats = stats + ELASTIC_STATS
         if any(b.colliding_steps is not None for b in self.blocks):
             stats = (*stats, COLLIDING)

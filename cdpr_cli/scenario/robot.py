@@ -560,7 +560,7 @@ class Robot(_Model):
         if not elastic and self.winches is not None:
             problems.append((("winches",), "winches are only used with elastic cables "
                              "(cable_model: {type: elastic})"))
-        catenary = self.cable_model.type == "catenary"
+        catenary = get_cable_model(self.cable_model.type).sags
         if catenary and self.cable_model.mass_per_length is None:
             problems.append((("cable_model", "mass_per_length"),
                              "catenary cables need their linear mass `mass_per_length` "

@@ -519,7 +519,8 @@ def run_scenario(loaded: LoadedScenario, output: Path, *, allocator: str | None 
     with ResultsWriter(Path(output), plan.n_samples, len(scenario.robot.cables), attrs,
                        loaded.text, loaded.resolved_json(), robot_arrays(scenario),
                        inputs=inputs, sensing=encoders,
-                       covariance=plan.sensing.records_covariance) as writer:
+                       covariance=plan.sensing.records_covariance,
+                       cable_series=plan.cable_model.series) as writer:
         summary = simulate(scenario, writer, allocator=allocator, progress=progress,
                            chunk_size=chunk_size, interrupts=interrupts)
         if summary.error is None and summary.n_samples:

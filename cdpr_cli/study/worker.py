@@ -144,12 +144,14 @@ def _simulate(ctx: Context, task: Task) -> dict[str, Any]:
         file = case_file(task.index)
         total = n_samples(scenario)
         stride = ctx.stride if ctx.store == "decimated" else 1
-        attrs = {**build_plan(scenario).attrs(), "dt": float(scenario.simulation.dt) * stride,
+        plan = build_plan(scenario)
+        attrs = {**plan.attrs(), "dt": float(scenario.simulation.dt) * stride,
                  "decimation_stride": stride, "sweep_case": task.index}
         planned = math.ceil(total / stride)
         with ResultsWriter(Path(ctx.out_dir) / file, planned, len(scenario.robot.cables),
                            attrs, loaded.text, loaded.resolved_json(),
-                           robot_arrays(scenario)) as writer:
+                           robot_arrays(scenario),
+                           cable_series=plan.cable_model.series) as writer:
             sink = writer if stride == 1 else _Decimator(writer, stride)
             summary = simulate(scenario, sink)
             writer.finish(summary.status, summary.metrics,
