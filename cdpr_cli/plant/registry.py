@@ -45,6 +45,10 @@ class PlantSpec(Entry):
     pattern_com_kernel : str
         The step on a pattern with the centre of mass off the platform origin (empty:
         not modelled; only models with ``models_offsets`` need it).
+    point_kernel : str
+        The step on a pattern that frees no rotation (``3T``, ``2T``), when it differs
+        from ``pattern_kernel``: the platform only translates, and every model's dynamics
+        is then a point mass's (:mod:`cdpr_cli.plant.point`).
     """
 
     code: int = PAPER
@@ -53,6 +57,7 @@ class PlantSpec(Entry):
     pattern_kernel: str = "cdpr_cli.plant.restricted:kernel"
     spherical_kernel: str = ""
     pattern_com_kernel: str = ""
+    point_kernel: str = "cdpr_cli.plant.point:kernel"
 
 
 @dataclass(frozen=True)

@@ -256,15 +256,20 @@ def make_pattern_work(plant_code: int, cable_code: int, m: int, free: tuple[int,
     ``free``, a dynamics model and a cable model (their codes, of
     :mod:`cdpr_cli.plant.registry`), ``m`` cables, the inertia (3x3, kg m^2) and whether
     the centre of mass is off the platform origin."""
-    from cdpr_cli.plant.registry import ELASTIC
+    from cdpr_cli.plant.registry import ELASTIC, PLANTS
 
     mask, rot_inv = tables(free, inertia)
     if com_offset:
         return make_com_work(m, free)
     if cable_code == ELASTIC:
         return RestrictedElasticWork(make_elastic_work(m, mask), mask, rot_inv)
-    if plant_code == RIGID_BODY and len([i for i in free if i >= 3]) == 3:
+    rotations = len([i for i in free if i >= 3])
+    if plant_code == RIGID_BODY and rotations == 3:
         return RestrictedRigidWork(make_rigid_work(m))
+    if rotations == 0 and next(p for p in PLANTS if p.code == plant_code).point_kernel:
+        from cdpr_cli.plant.point import make_work as make_point_work
+
+        return make_point_work(free)
     return make_work(m, mask, rot_inv)
 
 

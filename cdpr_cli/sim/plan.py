@@ -108,8 +108,9 @@ class RunPlan:
             if cable.step:
                 step, record = cable.pattern_step, cable.pattern_record or cable.record
             else:
-                spherical = len(self.motion.free_rotations) == 3
-                step = (dyn.spherical_kernel if spherical and dyn.spherical_kernel
+                rotations = len(self.motion.free_rotations)
+                step = (dyn.spherical_kernel if rotations == 3 and dyn.spherical_kernel
+                        else dyn.point_kernel if rotations == 0 and dyn.point_kernel
                         else dyn.pattern_kernel)
                 if self.com_offset and dyn.pattern_com_kernel:
                     step = dyn.pattern_com_kernel
