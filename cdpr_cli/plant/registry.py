@@ -45,10 +45,11 @@ class PlantSpec(Entry):
     pattern_com_kernel : str
         The step on a pattern with the centre of mass off the platform origin (empty:
         not modelled; only models with ``models_offsets`` need it).
-    point_kernel : str
-        The step on a pattern that frees no rotation (``3T``, ``2T``), when it differs
-        from ``pattern_kernel``: the platform only translates, and every model's dynamics
-        is then a point mass's (:mod:`cdpr_cli.plant.point`).
+    point_kernel, planar_kernel : str
+        The step on a pattern that frees no rotation (``3T``, ``2T``) and on one that
+        frees one rotation (``1R2T``), when they differ from ``pattern_kernel``: the
+        platform translates, or turns about a fixed axis, and the model's restricted
+        dynamics is computed on the free rows only (:mod:`cdpr_cli.plant.fixed_axis`).
     """
 
     code: int = PAPER
@@ -57,7 +58,8 @@ class PlantSpec(Entry):
     pattern_kernel: str = "cdpr_cli.plant.restricted:kernel"
     spherical_kernel: str = ""
     pattern_com_kernel: str = ""
-    point_kernel: str = "cdpr_cli.plant.point:kernel"
+    point_kernel: str = "cdpr_cli.plant.fixed_axis:point_kernel"
+    planar_kernel: str = "cdpr_cli.plant.fixed_axis:planar_kernel"
 
 
 @dataclass(frozen=True)

@@ -266,10 +266,15 @@ def make_pattern_work(plant_code: int, cable_code: int, m: int, free: tuple[int,
     rotations = len([i for i in free if i >= 3])
     if plant_code == RIGID_BODY and rotations == 3:
         return RestrictedRigidWork(make_rigid_work(m))
-    if rotations == 0 and next(p for p in PLANTS if p.code == plant_code).point_kernel:
-        from cdpr_cli.plant.point import make_work as make_point_work
+    spec = next(p for p in PLANTS if p.code == plant_code)
+    if rotations == 0 and spec.point_kernel:
+        from cdpr_cli.plant.fixed_axis import make_point_work
 
         return make_point_work(free)
+    if rotations == 1 and spec.planar_kernel:
+        from cdpr_cli.plant.fixed_axis import make_planar_work
+
+        return make_planar_work(free, rot_inv)
     return make_work(m, mask, rot_inv)
 
 

@@ -111,6 +111,7 @@ class RunPlan:
                 rotations = len(self.motion.free_rotations)
                 step = (dyn.spherical_kernel if rotations == 3 and dyn.spherical_kernel
                         else dyn.point_kernel if rotations == 0 and dyn.point_kernel
+                        else dyn.planar_kernel if rotations == 1 and dyn.planar_kernel
                         else dyn.pattern_kernel)
                 if self.com_offset and dyn.pattern_com_kernel:
                     step = dyn.pattern_com_kernel
