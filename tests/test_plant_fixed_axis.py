@@ -6,6 +6,8 @@ step they replace, bit for bit."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -241,3 +243,33 @@ def test_planar_step_is_the_restricted_step_bit_for_bit(plane: str, pulleys: boo
 def test_planar_work_wants_one_rotation() -> None:
     with pytest.raises(ValueError, match="one rotation"):
         fixed_axis.make_planar_work((0, 1, 2), np.zeros((3, 3)))
+
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+@pytest.mark.parametrize(("name", "overrides", "step", "work"), [
+    ("planar4", [], "fixed_axis:planar_kernel", fixed_axis.PlanarWork),
+    ("planar4", ["simulation.model=rigid_body"], "fixed_axis:planar_kernel",
+     fixed_axis.PlanarWork),
+    ("point_xz", [], "fixed_axis:point_kernel", fixed_axis.PointWork),
+    ("crane3t", ["simulation.model=rigid_body"], "fixed_axis:point_kernel",
+     fixed_axis.PointWork),
+    ("planar4", ["robot.platform.com=[0.01, 0.0, 0.0]"], "restricted:com_kernel",
+     restricted.RestrictedComWork),
+    ("spherical", [], "restricted:kernel", restricted.RestrictedWork),
+    ("spherical", ["simulation.model=rigid_body"], "restricted:rigid_kernel",
+     restricted.RestrictedRigidWork),
+])
+def test_run_plan_binds_the_step_its_scratch_is_made_for(name: str, overrides: list[str],
+                                                         step: str, work: type) -> None:
+    from cdpr_cli.plant.restricted import make_pattern_work
+    from cdpr_cli.scenario.loader import load_scenario
+    from cdpr_cli.sim.plan import build_plan
+
+    plan = build_plan(load_scenario(SCENARIOS / f"{name}.yaml", overrides).model)
+    assert plan.binding().step == "cdpr_cli.plant." + step
+    wk = make_pattern_work(plan.dynamics.code, plan.cable_model.code,
+                           len(plan.scenario.robot.cables), plan.motion.free, INERTIA,
+                           plan.com_offset)
+    assert type(wk) is work

@@ -15,8 +15,10 @@ locked rows zeroed.
 For ``1R2T``, ``2T`` and ``3T`` this is also the exact rigid-body (Newton-Euler)
 dynamics: a platform rotating about one fixed axis has ``omega = phi_dot e`` exactly,
 ``(R T R^T)_ee = T_ee`` for rotations about ``e``, and the gyroscopic moment
-``omega x (T omega)`` is normal to ``e`` (carried by the joint). So ``simulation.model:
-rigid_body`` uses this kernel too for those patterns. For ``3R`` the paper's model takes
+``omega x (T omega)`` is normal to ``e`` (carried by the joint). On those patterns both
+models run the steps of :mod:`cdpr_cli.plant.fixed_axis` (the same arithmetic on the free
+rows only, bit-identical to :func:`kernel`); :func:`kernel` is the paper model's step on
+``3R``, and the reference those steps are tested against. For ``3R`` the paper's model takes
 the Euler rates as the angular velocity; ``rigid_body`` on ``3R`` is
 :func:`rigid_kernel`: the Newton-Euler step of :mod:`cdpr_cli.plant.rigid_body` with the
 translation held (the centre of mass is the fixed centre, so the joint's reaction force
@@ -100,7 +102,9 @@ def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray
            H: FloatArray, dt: float, substeps: int, wk: RestrictedWork) -> None:
     """Advance pose ``X`` (m, rad) and rate ``V`` by one control period ``dt`` (s) in
     ``substeps`` RK4 steps (tensions ``tau`` in N and ``H`` held), the locked coordinates
-    of ``wk.free`` held: the plant step of every motion pattern other than ``3R3T``."""
+    of ``wk.free`` held: the plant step of any motion pattern other than ``3R3T`` (bound
+    on ``3R``; ``1R2T``, ``2T`` and ``3T`` bind the equivalent, shorter steps of
+    :mod:`cdpr_cli.plant.fixed_axis`)."""
     h = dt / substeps
     # Tuple fields are read once and the four stages run in this body, not in a helper
     # (as in cdpr_cli.plant.base.rk4_step): numba increfs every array of a tuple each time

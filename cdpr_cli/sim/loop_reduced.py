@@ -8,7 +8,9 @@ residual ``||S (W tau - U)||`` are those of the n free coordinates. The controll
 compute their law on all six coordinates; with the locked coordinates at their
 reference (no error, no rate) and ``A`` block-diagonal, ``S U`` is exactly the n-DOF
 law (``S A v = (S A S^T)(S v)`` for ``v`` zero in the locked entries). The plant step
-bound to this loop is :func:`cdpr_cli.plant.restricted.kernel`. A 6-DOF configuration's
+bound to this loop is one of :mod:`cdpr_cli.plant.restricted` or, for patterns with at
+most one free rotation, of :mod:`cdpr_cli.plant.fixed_axis` (chosen by
+:meth:`cdpr_cli.sim.plan.RunPlan.binding`). A 6-DOF configuration's
 generated module binds ``reduced = False``, so its loop never runs this code.
 """
 

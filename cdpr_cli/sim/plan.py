@@ -103,7 +103,7 @@ class RunPlan:
 
         alloc = (self.allocator.kernel if self.allocator.compiled
                  else "cdpr_cli.allocation.compiled:python_level_kernel")
-        if not self.motion.is_spatial:  # the restricted plant (cdpr_cli.plant.restricted)
+        if not self.motion.is_spatial:  # cdpr_cli.plant.restricted, plant.fixed_axis
             cable, dyn = self.cable_model, self.dynamics
             if cable.step:
                 step, record = cable.pattern_step, cable.pattern_record or cable.record
