@@ -15,8 +15,10 @@ locked rows zeroed.
 For ``1R2T``, ``2T`` and ``3T`` this is also the exact rigid-body (Newton-Euler)
 dynamics: a platform rotating about one fixed axis has ``omega = phi_dot e`` exactly,
 ``(R T R^T)_ee = T_ee`` for rotations about ``e``, and the gyroscopic moment
-``omega x (T omega)`` is normal to ``e`` (carried by the joint). So ``simulation.model:
-rigid_body`` uses this kernel too for those patterns. For ``3R`` the paper's model takes
+``omega x (T omega)`` is normal to ``e`` (carried by the joint). On those patterns both
+models run the steps of :mod:`cdpr_cli.plant.fixed_axis` (the same arithmetic on the free
+rows only, bit-identical to :func:`kernel`); :func:`kernel` is the paper model's step on
+``3R``, and the reference those steps are tested against. For ``3R`` the paper's model takes
 the Euler rates as the angular velocity; ``rigid_body`` on ``3R`` is
 :func:`rigid_kernel`: the Newton-Euler step of :mod:`cdpr_cli.plant.rigid_body` with the
 translation held (the centre of mass is the fixed centre, so the joint's reaction force
@@ -100,7 +102,9 @@ def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray
            H: FloatArray, dt: float, substeps: int, wk: RestrictedWork) -> None:
     """Advance pose ``X`` (m, rad) and rate ``V`` by one control period ``dt`` (s) in
     ``substeps`` RK4 steps (tensions ``tau`` in N and ``H`` held), the locked coordinates
-    of ``wk.free`` held: the plant step of every motion pattern other than ``3R3T``."""
+    of ``wk.free`` held: the plant step of any motion pattern other than ``3R3T`` (bound
+    on ``3R``; ``1R2T``, ``2T`` and ``3T`` bind the equivalent, shorter steps of
+    :mod:`cdpr_cli.plant.fixed_axis`)."""
     h = dt / substeps
     # Tuple fields are read once and the four stages run in this body, not in a helper
     # (as in cdpr_cli.plant.base.rk4_step): numba increfs every array of a tuple each time
@@ -256,15 +260,25 @@ def make_pattern_work(plant_code: int, cable_code: int, m: int, free: tuple[int,
     ``free``, a dynamics model and a cable model (their codes, of
     :mod:`cdpr_cli.plant.registry`), ``m`` cables, the inertia (3x3, kg m^2) and whether
     the centre of mass is off the platform origin."""
-    from cdpr_cli.plant.registry import ELASTIC
+    from cdpr_cli.plant.registry import ELASTIC, PLANTS
 
     mask, rot_inv = tables(free, inertia)
     if com_offset:
         return make_com_work(m, free)
     if cable_code == ELASTIC:
         return RestrictedElasticWork(make_elastic_work(m, mask), mask, rot_inv)
-    if plant_code == RIGID_BODY and len([i for i in free if i >= 3]) == 3:
+    rotations = len([i for i in free if i >= 3])
+    if plant_code == RIGID_BODY and rotations == 3:
         return RestrictedRigidWork(make_rigid_work(m))
+    spec = next(p for p in PLANTS if p.code == plant_code)
+    if rotations == 0 and spec.point_kernel:
+        from cdpr_cli.plant.fixed_axis import make_point_work
+
+        return make_point_work(free)
+    if rotations == 1 and spec.planar_kernel:
+        from cdpr_cli.plant.fixed_axis import make_planar_work
+
+        return make_planar_work(free, rot_inv)
     return make_work(m, mask, rot_inv)
 
 

@@ -103,13 +103,15 @@ class RunPlan:
 
         alloc = (self.allocator.kernel if self.allocator.compiled
                  else "cdpr_cli.allocation.compiled:python_level_kernel")
-        if not self.motion.is_spatial:  # the restricted plant (cdpr_cli.plant.restricted)
+        if not self.motion.is_spatial:  # cdpr_cli.plant.restricted, plant.fixed_axis
             cable, dyn = self.cable_model, self.dynamics
             if cable.step:
                 step, record = cable.pattern_step, cable.pattern_record or cable.record
             else:
-                spherical = len(self.motion.free_rotations) == 3
-                step = (dyn.spherical_kernel if spherical and dyn.spherical_kernel
+                rotations = len(self.motion.free_rotations)
+                step = (dyn.spherical_kernel if rotations == 3 and dyn.spherical_kernel
+                        else dyn.point_kernel if rotations == 0 and dyn.point_kernel
+                        else dyn.planar_kernel if rotations == 1 and dyn.planar_kernel
                         else dyn.pattern_kernel)
                 if self.com_offset and dyn.pattern_com_kernel:
                     step = dyn.pattern_com_kernel
