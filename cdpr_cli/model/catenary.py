@@ -56,7 +56,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cdpr_cli.model.geometry import rotation_into
+from cdpr_cli.model.geometry import rotation_and_axes_into
 from cdpr_cli.model.kinematics import FkWork, lm_solve_into
 
 FloatArray = NDArray[np.float64]
@@ -688,11 +688,7 @@ def rest_lengths_into(margs: Any, X: FloatArray, L: FloatArray, J: FloatArray, R
     then ``dL0/dX = [q, (rho x q)^T E(phi)]`` with ``q = dL0/dD``, ``rho = R D_s``.
     """
     base, platform, T, w, EA, up, warm, buf = margs
-    rotation_into(X[3:6], R)
-    cy, sy = np.cos(X[4]), np.sin(X[4])
-    cz, sz = np.cos(X[5]), np.sin(X[5])
-    e00, e10, e20 = cz * cy, sz * cy, -sy
-    e01, e11 = -sz, cz
+    e00, e10, e20, e01, e11 = rotation_and_axes_into(X[3], X[4], X[5], R)
     for i in range(base.shape[0]):
         r0 = R[0, 0] * platform[i, 0] + R[0, 1] * platform[i, 1] + R[0, 2] * platform[i, 2]
         r1 = R[1, 0] * platform[i, 0] + R[1, 1] * platform[i, 1] + R[1, 2] * platform[i, 2]

@@ -42,6 +42,23 @@ def rotation_into(phi: FloatArray, R: FloatArray) -> None:
             R[i, j] = rows[i][j]
 
 
+@numba.njit(cache=True, inline="always")
+def rotation_and_axes_into(phi_x: float, phi_y: float, phi_z: float,
+                           R: FloatArray) -> tuple[float, float, float, float, float]:
+    """Write ``R`` as :func:`rotation_into` does and return the entries
+    ``(e00, e10, e20, e01, e11)`` of ``E(phi)``, whose columns are the world axes of the
+    three Euler rotations (``omega = E phi_dot``; its third column is ``z``): for length
+    Jacobians, which need both, from one evaluation of each sine and cosine (angles in
+    rad)."""
+    cy, sy = np.cos(phi_y), np.sin(phi_y)
+    cz, sz = np.cos(phi_z), np.sin(phi_z)
+    rows = _entries(np.cos(phi_x), np.sin(phi_x), cy, sy, cz, sz)
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = rows[i][j]
+    return cz * cy, sz * cy, -sy, -sz, cz
+
+
 @numba.njit(cache=True)
 def wrench_matrix_into(
     pose: FloatArray, base: FloatArray, platform: FloatArray, W: FloatArray, R: FloatArray

@@ -37,11 +37,11 @@ from cdpr_cli.allocation._linalg import (
     normal_equations_into,
 )
 from cdpr_cli.model.geometry import (
-    _entries,
     _pulley_cable,
     cable_lengths_pulley_into,
     cable_wrench_into,
     no_pulleys,
+    rotation_and_axes_into,
 )
 
 FloatArray = NDArray[np.float64]
@@ -123,16 +123,7 @@ def length_jacobian_into(pose: FloatArray, base: FloatArray, platform: FloatArra
     which is minus the length's gradient there too.
     """
     has_pulleys = pulleys.shape[0] > 0
-    # R as rotation_into writes it, from the same sines and cosines E needs (each once)
-    cy, sy = np.cos(pose[4]), np.sin(pose[4])
-    cz, sz = np.cos(pose[5]), np.sin(pose[5])
-    rows = _entries(np.cos(pose[3]), np.sin(pose[3]), cy, sy, cz, sz)
-    for i in range(3):
-        for j in range(3):
-            R[i, j] = rows[i][j]
-    # columns of E: world axes of the three Euler rotations
-    e00, e10, e20 = cz * cy, sz * cy, -sy
-    e01, e11 = -sz, cz
+    e00, e10, e20, e01, e11 = rotation_and_axes_into(pose[3], pose[4], pose[5], R)
     for i in range(base.shape[0]):
         r0 = R[0, 0] * platform[i, 0] + R[0, 1] * platform[i, 1] + R[0, 2] * platform[i, 2]
         r1 = R[1, 0] * platform[i, 0] + R[1, 1] * platform[i, 1] + R[1, 2] * platform[i, 2]
