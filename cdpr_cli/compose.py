@@ -65,21 +65,21 @@ from cdpr_cli.allocation.batch import batch_loop
 
 LOOP = '''
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def run_chunk(setup, k0, n, n_total, X, V, noise, out, scr, budget_ns):
     return chunk_loop(setup, k0, 0, n, n_total, X, V, noise, out, scr, budget_ns, ALL_PHASES,
                       REDUCED, ALLOCATE, ALLOCATE_USER, CONTROL, CONTROL_USER, SENSE, STEP,
                       RECORD)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def control(setup, k0, i, n_total, X, V, noise, out, scr):
     chunk_loop(setup, k0, i, 1, n_total, X, V, noise, out, scr, 1 << 62, CONTROL_PHASE,
                REDUCED, ALLOCATE, ALLOCATE_USER, CONTROL, CONTROL_USER, SENSE, STEP,
                RECORD)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def apply(setup, k0, i, n_total, X, V, noise, out, scr):
     return chunk_loop(setup, k0, i, 1, n_total, X, V, noise, out, scr, 1 << 62, APPLY_PHASE,
                       REDUCED, ALLOCATE, ALLOCATE_USER, CONTROL, CONTROL_USER, SENSE, STEP,
@@ -88,7 +88,7 @@ def apply(setup, k0, i, n_total, X, V, noise, out, scr):
 
 BATCH = '''
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def allocate_batch(W, U, lo, hi, ref, tension, status, solve_time, wk, max_iter, params):
     batch_loop(ALLOCATE, ALLOCATE_USER, W, U, lo, hi, ref, tension, status, solve_time, wk,
                max_iter, params)

@@ -38,7 +38,7 @@ _CX, _CY, _RADIUS, _THETA0, _DTHETA = 15, 16, 17, 18, 19
 N_COLUMNS = 20
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def evaluate_into(table: FloatArray, t: float, pose: FloatArray, vel: FloatArray,
                   acc: FloatArray) -> None:
     """Reference pose (m, rad), velocity and acceleration at time ``t`` (s) into the outputs."""

@@ -45,7 +45,7 @@ def make_lsq_work(n: int) -> LsqWork:
     return LsqWork(np.zeros((4, n, n)), np.zeros((4, n)), np.zeros((2, n), np.int64))
 
 
-@numba.njit(_I(_F2, _I, _I, _F2, _F1, _I1, numba.boolean), cache=True, error_model="numpy")
+@numba.njit(_I(_F2, _I, _I, _F2, _F1, _I1, numba.boolean), cache=True, error_model="numpy", _nrt=False)
 def householder_qr(M: FloatArray, nr: int, nc: int, V: FloatArray, beta: FloatArray,
                    perm: IntArray, pivot: bool) -> int:
     """Factorise ``M[:nr, :nc] P = Q R`` in place; return the numerical rank.
@@ -109,7 +109,7 @@ def householder_qr(M: FloatArray, nr: int, nc: int, V: FloatArray, beta: FloatAr
     return kmax
 
 
-@numba.njit(numba.void(_F2, _F1, _I, _I, _F1), cache=True, error_model="numpy")
+@numba.njit(numba.void(_F2, _F1, _I, _I, _F1), cache=True, error_model="numpy", _nrt=False)
 def apply_qt(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> None:
     """``x[:nr] <- Q^T x`` for the first ``k`` reflectors of :func:`householder_qr`."""
     for j in range(k):
@@ -121,7 +121,7 @@ def apply_qt(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) ->
             x[r] -= s * V[r, j]
 
 
-@numba.njit(numba.void(_F2, _F1, _I, _I, _F1), cache=True, error_model="numpy")
+@numba.njit(numba.void(_F2, _F1, _I, _I, _F1), cache=True, error_model="numpy", _nrt=False)
 def apply_q(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> None:
     """``x[:nr] <- Q x`` for the first ``k`` reflectors of :func:`householder_qr`."""
     for j in range(k - 1, -1, -1):
@@ -149,6 +149,16 @@ def minnorm_from_wide_qr(R: FloatArray, V: FloatArray, beta: FloatArray, perm: I
     for j in range(nr, nc):
         w[j] = 0.0
     apply_q(V, beta, nr, nc, w)
+
+
+@numba.njit(cache=True, inline="always")
+def sum_squares(v: FloatArray, n: int) -> float:
+    """``v[0]^2 + ... + v[n-1]^2``, summed in order (as ``np.sum(v[:n] ** 2)``, without the
+    temporary array)."""
+    s = 0.0
+    for i in range(n):
+        s += v[i] * v[i]
+    return s
 
 
 @numba.njit(cache=True, inline="always")
@@ -188,7 +198,7 @@ def cholesky_factor(S: FloatArray, n: int) -> bool:
     return True
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def cholesky_solve(L: FloatArray, n: int, z: FloatArray) -> None:
     """``z <- (L L^T)^-1 z`` for the lower-triangular ``L[:n, :n]``."""
     for a in range(n):
@@ -203,7 +213,7 @@ def cholesky_solve(L: FloatArray, n: int, z: FloatArray) -> None:
         z[a] = s / L[a, a]
 
 
-@numba.njit(_I(_F2, _I1, _I, _F1, _F1, _LSQ), cache=True, error_model="numpy")
+@numba.njit(_I(_F2, _I1, _I, _F1, _F1, _LSQ), cache=True, error_model="numpy", _nrt=False)
 def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: FloatArray,
                   wk: LsqWork) -> int:
     """Minimum-norm least-squares solution of ``A[:, cols[:nc]] z = b``; return the rank.

@@ -36,6 +36,7 @@ from cdpr_cli.allocation._linalg import (
     minnorm_from_wide_qr,
     minnorm_lstsq,
     normal_equations_into,
+    sum_squares,
 )
 from cdpr_cli.allocation.status import (
     RESIDUAL_RTOL,
@@ -152,7 +153,7 @@ def _solve_free(W: FloatArray, U: FloatArray, x: FloatArray, wk: BvlsWork) -> in
     return nf
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def _gradient(W: FloatArray, U: FloatArray, x: FloatArray, g: FloatArray) -> float:
     """``g = W^T (W x - U)``; return the cost ``0.5 ||W x - U||^2``."""
     p, m = W.shape
@@ -169,7 +170,7 @@ def _gradient(W: FloatArray, U: FloatArray, x: FloatArray, g: FloatArray) -> flo
     return cost
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x: FloatArray,
                 wk: BvlsWork, max_iter: int, tol: float, have_qr: bool = False) -> int:
     """Stark-Parker BVLS: write a minimiser of ``||W x - U||`` within bounds into ``x``.
@@ -292,7 +293,7 @@ def null_space(W: FloatArray, wk: BvlsWork) -> int:
     return d
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def numerical_rank(W: FloatArray, wk: BvlsWork) -> int:
     """Numerical rank of W (pivoted QR, :data:`~cdpr_cli.allocation._linalg.RANK_RTOL`)."""
     return W.shape[1] - null_space(W, wk)
@@ -306,7 +307,7 @@ def _minnorm_from_qr(wk: BvlsWork, p: int, m: int, rank: int, b: FloatArray,
                          out)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def dual_projection(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                     ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int) -> int:
     """Project ``ref`` onto ``{tau : W tau = U, lo <= tau <= hi}`` when that set is not empty.
@@ -440,7 +441,7 @@ def dual_projection(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray
     return 2
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def project_nearest(W: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArray,
                     x: FloatArray, wk: BvlsWork, max_iter: int, d: int = -1) -> int:
     """Move the feasible ``x`` to the point of ``{x + N lam} within bounds`` nearest ``ref``.
@@ -465,7 +466,7 @@ def project_nearest(W: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArr
         lt[k] = s
     nws = 0
     status = STATUS_OK
-    eps = 1e-12 * (1.0 + np.sqrt(np.sum(ref * ref)) + np.sqrt(np.sum(x * x)))
+    eps = 1e-12 * (1.0 + np.sqrt(sum_squares(ref, m)) + np.sqrt(sum_squares(x, m)))
     done = False
     singular = False
     for _ in range(max_iter):
@@ -483,7 +484,7 @@ def project_nearest(W: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArr
                 Lw[i, i2] = s
                 for k in range(d):
                     Qw[i, k] -= s * Qw[i2, k]
-            s = np.sqrt(np.sum(Qw[i, :d] ** 2))
+            s = np.sqrt(sum_squares(Qw[i], d))
             if not s > 1e-12:
                 # a working-set normal depends on the others (near-singular W): the
                 # current point is feasible, stop there and say so
@@ -579,7 +580,7 @@ def bvls_nearest(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     Returns status bits: ``STATUS_RESIDUAL`` when the residual exceeds
     ``1e-6 (1 + ||U||)`` (the wrench is out of reach), ``STATUS_MAX_ITER``.
     """
-    unorm = np.sqrt(np.sum(U * U))
+    unorm = np.sqrt(sum_squares(U, U.shape[0]))
     if dual_projection(W, U, lo, hi, ref, out, wk, max_iter) == 0 and (
         residual_norm(W, U, out) <= RESIDUAL_RTOL * (1.0 + unorm)
     ):
@@ -594,7 +595,7 @@ def bvls_nearest(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     return status | finish_status(W, U, lo, hi, ref, out, unorm)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def finish_status(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                   ref: FloatArray, out: FloatArray, unorm: float) -> int:
     """Residual bit of a bounded answer; a non-finite answer (a zero pivot that slipped
@@ -611,7 +612,7 @@ def finish_status(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     return status
 
 
-@numba.njit(cache=True)  # no arithmetic here: safe under any error model
+@numba.njit(cache=True, _nrt=False)  # no arithmetic here: safe under any error model
 def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
            ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
            params: FloatArray) -> int:

@@ -12,7 +12,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cdpr_cli.allocation._linalg import LsqWork, minnorm_lstsq
+from cdpr_cli.allocation._linalg import LsqWork, minnorm_lstsq, sum_squares
 from cdpr_cli.allocation.bvls import COLS, RHS, BvlsWork
 from cdpr_cli.allocation.status import (
     RESIDUAL_RTOL,
@@ -27,7 +27,7 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def bound_and_residual_status(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                               tau: FloatArray) -> int:
     """Status bits of a tension that was computed without the bounds."""
@@ -36,12 +36,12 @@ def bound_and_residual_status(W: FloatArray, U: FloatArray, lo: FloatArray, hi: 
         if not lo[j] <= tau[j] <= hi[j]:  # NaN is out of bounds too
             status |= STATUS_OUT_OF_BOUNDS
             break
-    if not residual_norm(W, U, tau) <= RESIDUAL_RTOL * (1.0 + np.sqrt(np.sum(U * U))):
+    if not residual_norm(W, U, tau) <= RESIDUAL_RTOL * (1.0 + np.sqrt(sum_squares(U, U.shape[0]))):
         status |= STATUS_RESIDUAL
     return status
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def nullspace_into(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                    ref: FloatArray, out: FloatArray, cols: IntArray, rhs: FloatArray,
                    wk: LsqWork) -> int:
@@ -60,7 +60,7 @@ def nullspace_into(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     return bound_and_residual_status(W, U, lo, hi, out) | (STATUS_SINGULAR if rank < p else 0)
 
 
-@numba.njit(cache=True)  # no arithmetic here: safe under any error model
+@numba.njit(cache=True, _nrt=False)  # no arithmetic here: safe under any error model
 def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
            ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
            params: FloatArray) -> int:

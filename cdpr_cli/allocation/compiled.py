@@ -45,7 +45,7 @@ def allocator_params(options: dict[str, Any], dt: float | None) -> FloatArray:
     return params
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def python_level_kernel(user: Any, W: FloatArray, U: FloatArray, lo: FloatArray,
                         hi: FloatArray, ref: FloatArray, out: FloatArray, wk: BvlsWork,
                         max_iter: int, params: FloatArray) -> int:
@@ -63,7 +63,7 @@ def plugin_kernel(user: Any, W: FloatArray, U: FloatArray, lo: FloatArray, hi: F
     return user(W, U, lo, hi, ref, out)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def rate_bounds(lo: FloatArray, hi: FloatArray, rate: float, wk: BvlsWork) -> bool:
     """Rate-narrowed bounds into ``wk.aux[RLO], wk.aux[RHI]``; False if no previous tension."""
     aux = wk.aux
@@ -79,7 +79,7 @@ def rate_bounds(lo: FloatArray, hi: FloatArray, rate: float, wk: BvlsWork) -> bo
     return True
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def rate_limited_status(lo: FloatArray, hi: FloatArray, out: FloatArray, wk: BvlsWork) -> int:
     """``STATUS_RATE_LIMITED`` when a tension sits at a bound the rate limit narrowed."""
     aux = wk.aux
@@ -92,7 +92,7 @@ def rate_limited_status(lo: FloatArray, hi: FloatArray, out: FloatArray, wk: Bvl
     return 0
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def remember(out: FloatArray, wk: BvlsWork) -> None:
     """Store ``out`` as the previous tension of the rate limit."""
     aux = wk.aux

@@ -32,7 +32,7 @@ from cdpr_cli.allocation.status import STATUS_SINGULAR
 FloatArray = NDArray[np.float64]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def improved_closed_form(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                          ref: FloatArray, out: FloatArray, wk: BvlsWork) -> int:
     """Improved closed form into ``out`` (N); returns status bits.
@@ -101,7 +101,7 @@ def improved_closed_form(W: FloatArray, U: FloatArray, lo: FloatArray, hi: Float
     return bound_and_residual_status(W, U, lo, hi, out) | singular
 
 
-@numba.njit(cache=True)  # no arithmetic here: safe under any error model
+@numba.njit(cache=True, _nrt=False)  # no arithmetic here: safe under any error model
 def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
            ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
            params: FloatArray) -> int:

@@ -38,7 +38,7 @@ from cdpr_cli.allocation.status import STATUS_SINGULAR
 FloatArray = NDArray[np.float64]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def _largest_violation(t0: FloatArray, d: FloatArray, lo: FloatArray, hi: FloatArray,
                        s: float) -> float:
     v = -np.inf
@@ -48,7 +48,7 @@ def _largest_violation(t0: FloatArray, d: FloatArray, lo: FloatArray, hi: FloatA
     return v
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def puncture(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArray,
              out: FloatArray, wk: BvlsWork) -> int:
     """Puncture-method tensions into ``out`` (N); returns status bits.
@@ -130,7 +130,7 @@ def puncture(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, ref: 
     return bound_and_residual_status(W, U, lo, hi, out) | singular
 
 
-@numba.njit(cache=True)  # no arithmetic here: safe under any error model
+@numba.njit(cache=True, _nrt=False)  # no arithmetic here: safe under any error model
 def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
            ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
            params: FloatArray) -> int:

@@ -30,7 +30,7 @@ def is_feasible(status: NDArray[np.int64]) -> NDArray[np.bool_]:
     return (np.asarray(status) & (STATUS_RESIDUAL | STATUS_OUT_OF_BOUNDS)) == 0
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def residual_norm(W: NDArray[np.float64], U: NDArray[np.float64],
                   tau: NDArray[np.float64]) -> float:
     """``||W tau - U||`` in N (mixed N and N m components, as the paper's least squares)."""

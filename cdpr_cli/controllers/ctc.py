@@ -73,7 +73,7 @@ def ctc_wrench(gains: CtcGains, mass: float, inertia: FloatArray, gravity: Float
     return U
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _ctc(gains: CtcGains, mass: float, inertia: FloatArray, gravity: FloatArray,
          pose: FloatArray, vel: FloatArray, ref_pose: FloatArray, ref_vel: FloatArray,
          ref_acc: FloatArray, U_out: FloatArray, a: FloatArray) -> None:
@@ -86,7 +86,7 @@ def setup(plan: Any) -> CtcGains:
     return CtcGains(np.array(kp, dtype=float), np.array(kd, dtype=float))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def kernel(user: Any, gains: CtcGains, belief: Plant, com: FloatArray, pose: FloatArray,
            vel: FloatArray, ref_pose: FloatArray, ref_vel: FloatArray, ref_acc: FloatArray,
            s_out: FloatArray, U_out: FloatArray, a: FloatArray, R: FloatArray) -> None:

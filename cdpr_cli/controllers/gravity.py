@@ -28,7 +28,7 @@ def setup(plan: Any) -> float:
     return 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def kernel(user: Any, gains: float, belief: Plant, com: FloatArray, pose: FloatArray,
            vel: FloatArray, ref_pose: FloatArray, ref_vel: FloatArray, ref_acc: FloatArray,
            s_out: FloatArray, U_out: FloatArray, a: FloatArray, R: FloatArray) -> None:

@@ -91,7 +91,7 @@ def setup(plan: Any) -> SmcGains:
                     SWITCHING[c.switching], float(c.boundary_layer))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def kernel(user: Any, gains: SmcGains, belief: Plant, com: FloatArray, pose: FloatArray,
            vel: FloatArray, ref_pose: FloatArray, ref_vel: FloatArray, ref_acc: FloatArray,
            s_out: FloatArray, U_out: FloatArray, a: FloatArray, R: FloatArray) -> None:

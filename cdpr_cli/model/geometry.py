@@ -59,7 +59,7 @@ def rotation_and_axes_into(phi_x: float, phi_y: float, phi_z: float,
     return cz * cy, sz * cy, -sy, -sz, cz
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def wrench_matrix_into(
     pose: FloatArray, base: FloatArray, platform: FloatArray, W: FloatArray, R: FloatArray
 ) -> float:
@@ -108,7 +108,7 @@ def wrench_matrix_into(
     return shortest
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def cable_lengths_into(
     pose: FloatArray, base: FloatArray, platform: FloatArray, out: FloatArray, R: FloatArray
 ) -> None:
@@ -199,7 +199,7 @@ PULLEY_COLUMNS = 7
 """Columns of a pulley table row: radius (m), unit axis (3), entry point F (3, world, m)."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _pulley_cable(d0: float, d1: float, d2: float, row: FloatArray
                   ) -> tuple[float, float, float, float, float]:
     """Straight length s (m), whole length s + r beta (m) and u (3) of a pulley cable to the
@@ -229,7 +229,7 @@ def _pulley_cable(d0: float, d1: float, d2: float, row: FloatArray
     return s, s + r * beta, l0 / s, l1 / s, l2 / s
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def cable_wrench_into(pose: FloatArray, base: FloatArray, platform: FloatArray,
                       pulleys: FloatArray, W: FloatArray, R: FloatArray) -> float:
     """:func:`wrench_matrix_into` with swivel pulleys; returns the shortest straight part (m).
@@ -267,7 +267,7 @@ def cable_wrench_into(pose: FloatArray, base: FloatArray, platform: FloatArray,
     return shortest
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def cable_lengths_pulley_into(pose: FloatArray, base: FloatArray, platform: FloatArray,
                               pulleys: FloatArray, out: FloatArray, R: FloatArray) -> None:
     """Cable lengths (m) with swivel pulleys (straight part + wrapped arc) into ``out``."""

@@ -110,7 +110,7 @@ def hold_locked(free: FloatArray, N: FloatArray, g: FloatArray) -> None:
             g[a] = 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def length_jacobian_into(pose: FloatArray, base: FloatArray, platform: FloatArray,
                          pulleys: FloatArray, L: FloatArray, J: FloatArray,
                          R: FloatArray) -> None:
@@ -312,7 +312,7 @@ def _straight_lengths(margs: Any, X: FloatArray, L: FloatArray, J: FloatArray,
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
                   pulleys: FloatArray, guess: FloatArray, out: FloatArray, work: FkWork,
                   max_iter: int, xtol: float, residual_tol: float) -> tuple[int, int, float]:
@@ -349,7 +349,7 @@ def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
                          work, max_iter, xtol, residual_tol)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def velocity_from_rates_into(J: FloatArray, rates: FloatArray, out: FloatArray,
                              N: FloatArray, g: FloatArray,
                              free: FloatArray | None = None) -> bool:

@@ -82,6 +82,7 @@ class CatenaryWork(NamedTuple):
     # unstrained lengths (m) set by the winches and the last end forces H, V (N, Newton's
     # warm start), kept between periods
     cat: FloatArray  # (3, m)
+    buf: FloatArray  # (9,) scratch of the catenary solves
 
 
 def make_work(m: int) -> CatenaryWork:
@@ -89,7 +90,7 @@ def make_work(m: int) -> CatenaryWork:
     n = NP + 2 * m
     return CatenaryWork(np.zeros((6, m)), np.zeros((3, 3)), np.zeros(6), np.zeros(6),
                         np.zeros(m), np.zeros(m), np.zeros(6), np.zeros(n), np.zeros(n),
-                        np.zeros((4, n)), np.zeros((3, m)))
+                        np.zeros((4, n)), np.zeros((3, m)), np.zeros(9))
 
 
 def build_catenary(scenario: Scenario, plant: Plant) -> Cables:
@@ -138,8 +139,7 @@ def catenary_forces(plant: Plant, cab: Cables, pose: FloatArray, wk: CatenaryWor
     W, R, cat, up = wk.W, wk.R, wk.cat, wk.f
     rotation_into(pose[3:6], R)
     _up_of(plant.gravity, up)
-    base, platform = plant.base, plant.platform
-    buf = np.empty(9)
+    base, platform, buf = plant.base, plant.platform, wk.buf
     for i in range(tau.shape[0]):
         p0, p1, p2 = platform[i, 0], platform[i, 1], platform[i, 2]
         r0 = R[0, 0] * p0 + R[0, 1] * p1 + R[0, 2] * p2
@@ -211,7 +211,7 @@ def _rhs(plant: Plant, cab: Cables, z: FloatArray, H: FloatArray, wk: CatenaryWo
         dz[12] = 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def step_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: FloatArray,
                 H: FloatArray, dt: float, substeps: int, wk: CatenaryWork) -> None:
     """Advance the platform (``X``, ``V``) by ``dt`` (s) in ``substeps`` RK4 steps on
@@ -231,7 +231,7 @@ def step_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: Fl
     platform_state_out(rigid, z, X, V, wk.R)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def record_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
                   applied: FloatArray, rec: Any, i: int, wk: CatenaryWork) -> None:
     """Sample ``i``: the winches set the unstrained lengths for the clipped request in

@@ -58,7 +58,7 @@ def n_random_terms(table: FloatArray) -> int:
     return int(np.sum(table[:, 0] == RANDOM))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def disturbance_into(table: FloatArray, t: float, normals: FloatArray, out: FloatArray) -> None:
     """Sum of the terms at ``t`` (s) into ``out`` (6,); ``normals`` (R, 6): this period's draws."""
     for i in range(6):

@@ -398,7 +398,7 @@ def record_elastic(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
             torque[j] = min(max(T, -cab.torque_max), cab.torque_max)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def step_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: FloatArray,
                 H: FloatArray, dt: float, substeps: int, wk: ElasticWork) -> None:
     """The closed loop's plant step with elastic cables: the platform (model
@@ -408,7 +408,7 @@ def step_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: Fl
                  plant.model == RIGID_BODY, False)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def record_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
                   applied: FloatArray, rec: Any, i: int, wk: ElasticWork) -> None:
     """Sample ``i`` of the chunk's cable series ``rec``

@@ -19,7 +19,7 @@ from cdpr_cli.plant.base import Plant, Rk4Work, rk4_step
 FloatArray = NDArray[np.float64]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
            H: FloatArray, dt: float, substeps: int, wk: Rk4Work) -> None:
     """The closed loop's plant step (the family's signature, :mod:`cdpr_cli.plant.registry`):

@@ -298,7 +298,7 @@ def rigid_wrench_into(mass: float, inertia: FloatArray, gravity: FloatArray, pos
         U[3 + i] = R[i, 0] * t0 + R[i, 1] * t1 + R[i, 2] * t2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
            H: FloatArray, dt: float, substeps: int, wk: RigidWork) -> None:
     """The closed loop's plant step (the family's signature, :mod:`cdpr_cli.plant.registry`)."""

@@ -89,7 +89,7 @@ def model_wrench_into(belief: Plant, com: FloatArray, pose: FloatArray, vel: Flo
     U[5] += r0 * U[1] - r1 * U[0]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def record_ideal(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
                  applied: FloatArray, rec: Any, i: int, wk: Any) -> None:
     """Sample ``i`` of the chunk's cable series ``rec``

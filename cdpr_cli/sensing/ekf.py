@@ -43,7 +43,7 @@ FloatArray = NDArray[np.float64]
 N_STATE = 12
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def ekf_predict(x: FloatArray, P: FloatArray, a: FloatArray, q: FloatArray,
                 dt: float) -> None:
     """Advance the state ``x`` (12,) and covariance ``P`` (12, 12) by one period ``dt`` (s).
@@ -70,7 +70,7 @@ def ekf_predict(x: FloatArray, P: FloatArray, a: FloatArray, q: FloatArray,
         P[6 + j, 6 + j] += qj * dt * dt
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def ekf_update(x: FloatArray, P: FloatArray, z: FloatArray, h: FloatArray, J: FloatArray,
                r: float, PHt: FloatArray, S: FloatArray, K: FloatArray, y: FloatArray) -> bool:
     """Fold the measurement ``z`` (m,) with prediction ``h`` (m,) and ``H = [J, 0]`` in.
@@ -122,7 +122,7 @@ def ekf_update(x: FloatArray, P: FloatArray, z: FloatArray, h: FloatArray, J: Fl
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def kernel(ss: Any, sw: Any, base: FloatArray, platform: FloatArray, pulleys: FloatArray,
            fk_base: FloatArray, fk_platform: FloatArray, fk_pulleys: FloatArray,
            X: FloatArray, noise: FloatArray, accel: FloatArray, mpose: FloatArray,

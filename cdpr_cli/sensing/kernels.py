@@ -294,7 +294,7 @@ def measure_rest_lengths_into(ss: SensingSetup, sw: SensingWork, base: FloatArra
         lengths_out[i] = v
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def state_kernel(ss: SensingSetup, sw: SensingWork, base: FloatArray, platform: FloatArray,
                  pulleys: FloatArray, fk_base: FloatArray, fk_platform: FloatArray,
                  fk_pulleys: FloatArray, X: FloatArray, noise: FloatArray, accel: FloatArray,
@@ -322,7 +322,7 @@ def state_kernel(ss: SensingSetup, sw: SensingWork, base: FloatArray, platform: 
     return FK_CONVERGED
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def encoders_kernel(ss: SensingSetup, sw: SensingWork, base: FloatArray, platform: FloatArray,
                  pulleys: FloatArray, fk_base: FloatArray, fk_platform: FloatArray,
                  fk_pulleys: FloatArray, X: FloatArray, noise: FloatArray, accel: FloatArray,
