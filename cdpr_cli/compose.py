@@ -88,7 +88,7 @@ def apply(setup, k0, i, n_total, X, V, noise, out, scr):
 
 BATCH = '''
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True)  # allocates its timing buffer: reference counting stays
 def allocate_batch(W, U, lo, hi, ref, tension, status, solve_time, wk, max_iter, params):
     batch_loop(ALLOCATE, ALLOCATE_USER, W, U, lo, hi, ref, tension, status, solve_time, wk,
                max_iter, params)

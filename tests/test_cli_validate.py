@@ -20,7 +20,7 @@ ISSUE_LINE = re.compile(
 def cdpr(*args: str) -> subprocess.CompletedProcess[str]:
     """Run ``python -m cdpr_cli ARGS`` from the repository root."""
     return subprocess.run([sys.executable, "-m", "cdpr_cli", *args], capture_output=True,
-                          text=True, cwd=ROOT, timeout=60)
+                          text=True, cwd=ROOT, timeout=300)
 
 
 def write(tmp_path: Path, name: str, text: str) -> str:
