@@ -134,7 +134,7 @@ def apply_q(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> 
 
 
 @numba.njit(numba.void(_F2, _F2, _F1, _I1, _I, _I, _F1, _F1), cache=True,
-            error_model="numpy")
+            error_model="numpy", _nrt=False)
 def minnorm_from_wide_qr(R: FloatArray, V: FloatArray, beta: FloatArray, perm: IntArray,
                          nr: int, nc: int, b: FloatArray, w: FloatArray) -> None:
     """Minimum-norm solution ``w`` (nc,) of ``A w = b`` from ``A^T P = Q R`` of full rank nr.

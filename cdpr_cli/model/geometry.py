@@ -32,7 +32,7 @@ FloatArray = NDArray[np.float64]
 _entries = numba.njit(cache=True, inline="always")(rzyx_entries)
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, fastmath=False, _nrt=False)
 def rotation_into(phi: FloatArray, R: FloatArray) -> None:
     """Write the rotation matrix of eq. (4) for Euler angles ``phi`` (rad) into ``R`` (3x3)."""
     rows = _entries(np.cos(phi[0]), np.sin(phi[0]), np.cos(phi[1]), np.sin(phi[1]),
