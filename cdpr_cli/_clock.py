@@ -11,11 +11,13 @@ import numpy as np
 from numba import types
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
+
 _CLOCK_MONOTONIC = 1
 _clock_gettime = types.ExternalFunction("clock_gettime", types.int32(types.int32, types.voidptr))
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def monotonic_ns(buf: NDArray[np.int64]) -> int:
     """Nanoseconds of CLOCK_MONOTONIC; ``buf`` is a scratch (2,) int64 array (a timespec)."""
     _clock_gettime(_CLOCK_MONOTONIC, buf.ctypes)  # type: ignore[call-overload]

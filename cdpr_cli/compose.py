@@ -63,6 +63,7 @@ import numba
 from cdpr_cli.allocation.batch import batch_loop
 '''
 
+# the loop allocates nothing: no reference counting (cdpr_cli.jit)
 LOOP = '''
 
 @numba.njit(cache=True, _nrt=False)

@@ -25,6 +25,8 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
+
 if TYPE_CHECKING:
     from cdpr_cli.scenario.models import Scenario
 
@@ -38,7 +40,7 @@ _CX, _CY, _RADIUS, _THETA0, _DTHETA = 15, 16, 17, 18, 19
 N_COLUMNS = 20
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def evaluate_into(table: FloatArray, t: float, pose: FloatArray, vel: FloatArray,
                   acc: FloatArray) -> None:
     """Reference pose (m, rad), velocity and acceleration at time ``t`` (s) into the outputs."""

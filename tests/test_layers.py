@@ -13,7 +13,7 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "cdpr_cli"
 
-BASE = {"errors", "registry", "plugins", "compose", "cache", "_clock", "versions", "bundled",
+BASE = {"errors", "registry", "plugins", "compose", "cache", "_clock", "jit", "versions", "bundled",
         "trajectory", "__init__"}
 """Top-level modules everything may use (they import only each other)."""
 

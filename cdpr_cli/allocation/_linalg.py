@@ -13,6 +13,8 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
+
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
@@ -45,7 +47,8 @@ def make_lsq_work(n: int) -> LsqWork:
     return LsqWork(np.zeros((4, n, n)), np.zeros((4, n)), np.zeros((2, n), np.int64))
 
 
-@numba.njit(_I(_F2, _I, _I, _F2, _F1, _I1, numba.boolean), cache=True, error_model="numpy", _nrt=False)
+@numba.njit(_I(_F2, _I, _I, _F2, _F1, _I1, numba.boolean), cache=True, error_model="numpy",
+            **NO_REFCOUNTS)
 def householder_qr(M: FloatArray, nr: int, nc: int, V: FloatArray, beta: FloatArray,
                    perm: IntArray, pivot: bool) -> int:
     """Factorise ``M[:nr, :nc] P = Q R`` in place; return the numerical rank.
@@ -109,7 +112,7 @@ def householder_qr(M: FloatArray, nr: int, nc: int, V: FloatArray, beta: FloatAr
     return kmax
 
 
-@numba.njit(numba.void(_F2, _F1, _I, _I, _F1), cache=True, error_model="numpy", _nrt=False)
+@numba.njit(numba.void(_F2, _F1, _I, _I, _F1), cache=True, error_model="numpy", **NO_REFCOUNTS)
 def apply_qt(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> None:
     """``x[:nr] <- Q^T x`` for the first ``k`` reflectors of :func:`householder_qr`."""
     for j in range(k):
@@ -121,7 +124,7 @@ def apply_qt(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) ->
             x[r] -= s * V[r, j]
 
 
-@numba.njit(numba.void(_F2, _F1, _I, _I, _F1), cache=True, error_model="numpy", _nrt=False)
+@numba.njit(numba.void(_F2, _F1, _I, _I, _F1), cache=True, error_model="numpy", **NO_REFCOUNTS)
 def apply_q(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> None:
     """``x[:nr] <- Q x`` for the first ``k`` reflectors of :func:`householder_qr`."""
     for j in range(k - 1, -1, -1):
@@ -134,7 +137,7 @@ def apply_q(V: FloatArray, beta: FloatArray, k: int, nr: int, x: FloatArray) -> 
 
 
 @numba.njit(numba.void(_F2, _F2, _F1, _I1, _I, _I, _F1, _F1), cache=True,
-            error_model="numpy", _nrt=False)
+            error_model="numpy", **NO_REFCOUNTS)
 def minnorm_from_wide_qr(R: FloatArray, V: FloatArray, beta: FloatArray, perm: IntArray,
                          nr: int, nc: int, b: FloatArray, w: FloatArray) -> None:
     """Minimum-norm solution ``w`` (nc,) of ``A w = b`` from ``A^T P = Q R`` of full rank nr.
@@ -198,7 +201,7 @@ def cholesky_factor(S: FloatArray, n: int) -> bool:
     return True
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def cholesky_solve(L: FloatArray, n: int, z: FloatArray) -> None:
     """``z <- (L L^T)^-1 z`` for the lower-triangular ``L[:n, :n]``."""
     for a in range(n):
@@ -213,7 +216,7 @@ def cholesky_solve(L: FloatArray, n: int, z: FloatArray) -> None:
         z[a] = s / L[a, a]
 
 
-@numba.njit(_I(_F2, _I1, _I, _F1, _F1, _LSQ), cache=True, error_model="numpy", _nrt=False)
+@numba.njit(_I(_F2, _I1, _I, _F1, _F1, _LSQ), cache=True, error_model="numpy", **NO_REFCOUNTS)
 def minnorm_lstsq(A: FloatArray, cols: IntArray, nc: int, b: FloatArray, z: FloatArray,
                   wk: LsqWork) -> int:
     """Minimum-norm least-squares solution of ``A[:, cols[:nc]] z = b``; return the rank.

@@ -46,6 +46,7 @@ from cdpr_cli.allocation.status import (
     STATUS_SINGULAR,
     residual_norm,
 )
+from cdpr_cli.jit import NO_REFCOUNTS
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -153,7 +154,7 @@ def _solve_free(W: FloatArray, U: FloatArray, x: FloatArray, wk: BvlsWork) -> in
     return nf
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def _gradient(W: FloatArray, U: FloatArray, x: FloatArray, g: FloatArray) -> float:
     """``g = W^T (W x - U)``; return the cost ``0.5 ||W x - U||^2``."""
     p, m = W.shape
@@ -170,7 +171,7 @@ def _gradient(W: FloatArray, U: FloatArray, x: FloatArray, g: FloatArray) -> flo
     return cost
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x: FloatArray,
                 wk: BvlsWork, max_iter: int, tol: float, have_qr: bool = False) -> int:
     """Stark-Parker BVLS: write a minimiser of ``||W x - U||`` within bounds into ``x``.
@@ -293,7 +294,7 @@ def null_space(W: FloatArray, wk: BvlsWork) -> int:
     return d
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def numerical_rank(W: FloatArray, wk: BvlsWork) -> int:
     """Numerical rank of W (pivoted QR, :data:`~cdpr_cli.allocation._linalg.RANK_RTOL`)."""
     return W.shape[1] - null_space(W, wk)
@@ -307,7 +308,7 @@ def _minnorm_from_qr(wk: BvlsWork, p: int, m: int, rank: int, b: FloatArray,
                          out)
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def dual_projection(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                     ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int) -> int:
     """Project ``ref`` onto ``{tau : W tau = U, lo <= tau <= hi}`` when that set is not empty.
@@ -441,7 +442,7 @@ def dual_projection(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray
     return 2
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def project_nearest(W: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArray,
                     x: FloatArray, wk: BvlsWork, max_iter: int, d: int = -1) -> int:
     """Move the feasible ``x`` to the point of ``{x + N lam} within bounds`` nearest ``ref``.
@@ -595,7 +596,7 @@ def bvls_nearest(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     return status | finish_status(W, U, lo, hi, ref, out, unorm)
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def finish_status(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                   ref: FloatArray, out: FloatArray, unorm: float) -> int:
     """Residual bit of a bounded answer; a non-finite answer (a zero pivot that slipped
@@ -612,7 +613,7 @@ def finish_status(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     return status
 
 
-@numba.njit(cache=True, _nrt=False)  # no arithmetic here: safe under any error model
+@numba.njit(cache=True, **NO_REFCOUNTS)  # no arithmetic here: safe under any error model
 def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
            ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
            params: FloatArray) -> int:

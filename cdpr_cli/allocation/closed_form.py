@@ -22,12 +22,13 @@ from cdpr_cli.allocation.status import (
     STATUS_SINGULAR,
     residual_norm,
 )
+from cdpr_cli.jit import NO_REFCOUNTS
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def bound_and_residual_status(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                               tau: FloatArray) -> int:
     """Status bits of a tension that was computed without the bounds."""
@@ -41,7 +42,7 @@ def bound_and_residual_status(W: FloatArray, U: FloatArray, lo: FloatArray, hi: 
     return status
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def nullspace_into(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                    ref: FloatArray, out: FloatArray, cols: IntArray, rhs: FloatArray,
                    wk: LsqWork) -> int:
@@ -60,7 +61,7 @@ def nullspace_into(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     return bound_and_residual_status(W, U, lo, hi, out) | (STATUS_SINGULAR if rank < p else 0)
 
 
-@numba.njit(cache=True, _nrt=False)  # no arithmetic here: safe under any error model
+@numba.njit(cache=True, **NO_REFCOUNTS)  # no arithmetic here: safe under any error model
 def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
            ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
            params: FloatArray) -> int:

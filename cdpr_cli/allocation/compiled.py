@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 from cdpr_cli.allocation.bvls import BvlsWork
 from cdpr_cli.allocation.polygon import OBJECTIVES
 from cdpr_cli.allocation.status import STATUS_RATE_LIMITED
+from cdpr_cli.jit import NO_REFCOUNTS
 
 FloatArray = NDArray[np.float64]
 
@@ -45,7 +46,7 @@ def allocator_params(options: dict[str, Any], dt: float | None) -> FloatArray:
     return params
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def python_level_kernel(user: Any, W: FloatArray, U: FloatArray, lo: FloatArray,
                         hi: FloatArray, ref: FloatArray, out: FloatArray, wk: BvlsWork,
                         max_iter: int, params: FloatArray) -> int:
@@ -63,7 +64,7 @@ def plugin_kernel(user: Any, W: FloatArray, U: FloatArray, lo: FloatArray, hi: F
     return user(W, U, lo, hi, ref, out)
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def rate_bounds(lo: FloatArray, hi: FloatArray, rate: float, wk: BvlsWork) -> bool:
     """Rate-narrowed bounds into ``wk.aux[RLO], wk.aux[RHI]``; False if no previous tension."""
     aux = wk.aux
@@ -79,7 +80,7 @@ def rate_bounds(lo: FloatArray, hi: FloatArray, rate: float, wk: BvlsWork) -> bo
     return True
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def rate_limited_status(lo: FloatArray, hi: FloatArray, out: FloatArray, wk: BvlsWork) -> int:
     """``STATUS_RATE_LIMITED`` when a tension sits at a bound the rate limit narrowed."""
     aux = wk.aux
@@ -92,7 +93,7 @@ def rate_limited_status(lo: FloatArray, hi: FloatArray, out: FloatArray, wk: Bvl
     return 0
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def remember(out: FloatArray, wk: BvlsWork) -> None:
     """Store ``out`` as the previous tension of the rate limit."""
     aux = wk.aux

@@ -28,11 +28,12 @@ from cdpr_cli.allocation._linalg import minnorm_lstsq
 from cdpr_cli.allocation.bvls import COLS, ONB, RHS, BvlsWork, Z
 from cdpr_cli.allocation.closed_form import bound_and_residual_status
 from cdpr_cli.allocation.status import STATUS_SINGULAR
+from cdpr_cli.jit import NO_REFCOUNTS
 
 FloatArray = NDArray[np.float64]
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def improved_closed_form(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                          ref: FloatArray, out: FloatArray, wk: BvlsWork) -> int:
     """Improved closed form into ``out`` (N); returns status bits.
@@ -101,7 +102,7 @@ def improved_closed_form(W: FloatArray, U: FloatArray, lo: FloatArray, hi: Float
     return bound_and_residual_status(W, U, lo, hi, out) | singular
 
 
-@numba.njit(cache=True, _nrt=False)  # no arithmetic here: safe under any error model
+@numba.njit(cache=True, **NO_REFCOUNTS)  # no arithmetic here: safe under any error model
 def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
            ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
            params: FloatArray) -> int:

@@ -48,6 +48,7 @@ from cdpr_cli.allocation.bvls import (
 )
 from cdpr_cli.allocation.closed_form import bound_and_residual_status
 from cdpr_cli.allocation.status import STATUS_SINGULAR
+from cdpr_cli.jit import NO_REFCOUNTS
 
 FloatArray = NDArray[np.float64]
 
@@ -57,7 +58,7 @@ NORM2, NORM1, CENTROID = 0, 1, 2
 PX, PY, QX, QY = 0, 1, 2, 3
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def _clip(px: FloatArray, py: FloatArray, nv: int, ax: float, ay: float, b: float,
           qx: FloatArray, qy: FloatArray, tol: float) -> int:
     """Clip the convex polygon ``p[:nv]`` by ``ax x + ay y <= b`` into ``q``; return its size.
@@ -97,7 +98,7 @@ def _clip(px: FloatArray, py: FloatArray, nv: int, ax: float, ay: float, b: floa
     return k
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def feasible_polygon(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
                      wk: BvlsWork) -> tuple[int, float]:
     """Build the polygon of feasible ``lam`` in ``wk.aux[PX], wk.aux[PY]``.
@@ -141,7 +142,7 @@ def feasible_polygon(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArra
     return nv, tol
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def polygon(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArray,
             out: FloatArray, wk: BvlsWork, objective: int, max_iter: int) -> int:
     """Polygon-method tensions (N) into ``out``; returns status bits.
@@ -231,7 +232,7 @@ def polygon(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, ref: F
     return bound_and_residual_status(W, U, lo, hi, out)
 
 
-@numba.njit(cache=True, _nrt=False)  # no arithmetic here: safe under any error model
+@numba.njit(cache=True, **NO_REFCOUNTS)  # no arithmetic here: safe under any error model
 def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
            ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
            params: FloatArray) -> int:

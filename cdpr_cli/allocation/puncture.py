@@ -34,11 +34,12 @@ from cdpr_cli.allocation.bvls import (
 )
 from cdpr_cli.allocation.closed_form import bound_and_residual_status
 from cdpr_cli.allocation.status import STATUS_SINGULAR
+from cdpr_cli.jit import NO_REFCOUNTS
 
 FloatArray = NDArray[np.float64]
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def _largest_violation(t0: FloatArray, d: FloatArray, lo: FloatArray, hi: FloatArray,
                        s: float) -> float:
     v = -np.inf
@@ -48,7 +49,7 @@ def _largest_violation(t0: FloatArray, d: FloatArray, lo: FloatArray, hi: FloatA
     return v
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def puncture(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArray,
              out: FloatArray, wk: BvlsWork) -> int:
     """Puncture-method tensions into ``out`` (N); returns status bits.
@@ -130,7 +131,7 @@ def puncture(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, ref: 
     return bound_and_residual_status(W, U, lo, hi, out) | singular
 
 
-@numba.njit(cache=True, _nrt=False)  # no arithmetic here: safe under any error model
+@numba.njit(cache=True, **NO_REFCOUNTS)  # no arithmetic here: safe under any error model
 def kernel(user: object, W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
            ref: FloatArray, out: FloatArray, wk: BvlsWork, max_iter: int,
            params: FloatArray) -> int:

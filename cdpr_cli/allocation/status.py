@@ -6,6 +6,8 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
+
 STATUS_OK = 0
 STATUS_RESIDUAL = 1
 """``||W tau - U|| > RESIDUAL_RTOL (1 + ||U||)``: the wrench was not met (within bounds)."""
@@ -30,7 +32,7 @@ def is_feasible(status: NDArray[np.int64]) -> NDArray[np.bool_]:
     return (np.asarray(status) & (STATUS_RESIDUAL | STATUS_OUT_OF_BOUNDS)) == 0
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def residual_norm(W: NDArray[np.float64], U: NDArray[np.float64],
                   tau: NDArray[np.float64]) -> float:
     """``||W tau - U||`` in N (mixed N and N m components, as the paper's least squares)."""

@@ -20,6 +20,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.dynamics import inverse_dynamics_into
 from cdpr_cli.plant.base import Plant
 from cdpr_cli.plant.step import exact_model_needed, model_wrench_into
@@ -73,7 +74,7 @@ def ctc_wrench(gains: CtcGains, mass: float, inertia: FloatArray, gravity: Float
     return U
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def _ctc(gains: CtcGains, mass: float, inertia: FloatArray, gravity: FloatArray,
          pose: FloatArray, vel: FloatArray, ref_pose: FloatArray, ref_vel: FloatArray,
          ref_acc: FloatArray, U_out: FloatArray, a: FloatArray) -> None:
@@ -86,7 +87,7 @@ def setup(plan: Any) -> CtcGains:
     return CtcGains(np.array(kp, dtype=float), np.array(kd, dtype=float))
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def kernel(user: Any, gains: CtcGains, belief: Plant, com: FloatArray, pose: FloatArray,
            vel: FloatArray, ref_pose: FloatArray, ref_vel: FloatArray, ref_acc: FloatArray,
            s_out: FloatArray, U_out: FloatArray, a: FloatArray, R: FloatArray) -> None:

@@ -9,6 +9,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.plant.base import Plant
 from cdpr_cli.plant.step import exact_model_needed, model_wrench_into
 
@@ -28,7 +29,7 @@ def setup(plan: Any) -> float:
     return 0.0
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def kernel(user: Any, gains: float, belief: Plant, com: FloatArray, pose: FloatArray,
            vel: FloatArray, ref_pose: FloatArray, ref_vel: FloatArray, ref_acc: FloatArray,
            s_out: FloatArray, U_out: FloatArray, a: FloatArray, R: FloatArray) -> None:

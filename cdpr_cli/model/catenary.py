@@ -56,6 +56,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.geometry import rotation_and_axes_into
 from cdpr_cli.model.kinematics import FkWork, lm_solve_into
 
@@ -147,7 +148,7 @@ def _initial_guess(span: float, h: float, L0: float, w: float, EA: float) -> tup
     return H, V
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def end_force(span: float, h: float, L0: float, w: float, EA: float, H0: float, V0: float,
               work: FloatArray) -> tuple[float, float, int, int]:
     """``(H, V)`` (N) of the cable with horizontal span ``span`` (m), height ``h`` (m) and
@@ -185,7 +186,7 @@ def end_force(span: float, h: float, L0: float, w: float, EA: float, H0: float, 
     return H, V, NOT_CONVERGED, MAX_NEWTON
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def tension_state(span: float, h: float, T: float, w: float, EA: float, H0: float, V0: float,
                   L00: float, work: FloatArray) -> tuple[float, float, float, int]:
     """``(H, V, L0, status)``: the cable spanning ``(span, h)`` (m) whose platform-end tension
@@ -453,7 +454,7 @@ def statics_given_length(anchors: ArrayLike, points: ArrayLike, rest_length: Arr
     return _statics(out, status)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def length_for_span(span: float, H: float, V: float, w: float, EA: float,
                     work: FloatArray) -> tuple[float, float, float, int]:
     """The cable that leaves its platform point with the force ``(H, V)`` (N), ``H > 0``:
@@ -666,7 +667,7 @@ def static_fixed_point(poses: ArrayLike, base: ArrayLike, platform: ArrayLike,
 # --- forward kinematics on sagging cables ------------------------------------------------
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def rest_lengths_into(margs: Any, X: FloatArray, L: FloatArray, J: FloatArray, R: FloatArray,
                       jacobian: bool) -> bool:
     """The sag-aware length model of the forward kinematics: at the pose ``X`` (m, rad),
@@ -736,7 +737,7 @@ def rest_lengths_into(margs: Any, X: FloatArray, L: FloatArray, J: FloatArray, R
     return True
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def catenary_fk_into(rest_lengths: FloatArray, tensions: FloatArray, base: FloatArray,
                      platform: FloatArray, w: FloatArray, EA: FloatArray, up: FloatArray,
                      warm: FloatArray, buf: FloatArray, guess: FloatArray, out: FloatArray,

@@ -19,10 +19,12 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
+
 FloatArray = NDArray[np.float64]
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def coriolis_into(inertia: FloatArray, vel: FloatArray, out: FloatArray) -> None:
     """``out = Q(vel) vel = [0; omega x (T omega)]`` (6,), N m; ``vel`` (6,) in m/s, rad/s."""
     wx, wy, wz = vel[3], vel[4], vel[5]
@@ -54,7 +56,7 @@ def inverse_dynamics_into(mass: float, inertia: FloatArray, gravity: FloatArray,
         U[3 + i] += inertia[i, 0] * a[3] + inertia[i, 1] * a[4] + inertia[i, 2] * a[5]
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def acceleration_into(mass: float, inertia: FloatArray, inertia_inv: FloatArray,
                       gravity: FloatArray, W: FloatArray, tau: FloatArray, H: FloatArray,
                       vel: FloatArray, f: FloatArray, out: FloatArray) -> None:
@@ -121,7 +123,7 @@ def coriolis_wrench(inertia: ArrayLike, velocity: ArrayLike) -> FloatArray:
 # With c = 0 both are the paper's eq. (7)-(8); the kernels below are used only when c != 0.
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def _cross_into(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float,
                 out: FloatArray) -> None:
     out[0] = a1 * b2 - a2 * b1
@@ -129,7 +131,7 @@ def _cross_into(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float
     out[2] = a0 * b1 - a1 * b0
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def acceleration_com_into(mass: float, inertia: FloatArray, inertia_inv: FloatArray,
                           gravity: FloatArray, com: FloatArray, R: FloatArray, W: FloatArray,
                           tau: FloatArray, H: FloatArray, vel: FloatArray, f: FloatArray,
@@ -169,7 +171,7 @@ def acceleration_com_into(mass: float, inertia: FloatArray, inertia_inv: FloatAr
     out[5] = al2
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def com_wrench_into(mass: float, inertia: FloatArray, gravity: FloatArray, com: FloatArray,
                     R: FloatArray, vel: FloatArray, acc: FloatArray, U: FloatArray) -> None:
     """Wrench ``U`` (6,) the cables must produce for the accelerations ``acc`` (origin, Euler

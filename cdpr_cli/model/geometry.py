@@ -24,6 +24,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.rotation import rzyx_entries
 
 FloatArray = NDArray[np.float64]
@@ -32,7 +33,7 @@ FloatArray = NDArray[np.float64]
 _entries = numba.njit(cache=True, inline="always")(rzyx_entries)
 
 
-@numba.njit(cache=True, fastmath=False, _nrt=False)
+@numba.njit(cache=True, fastmath=False, **NO_REFCOUNTS)
 def rotation_into(phi: FloatArray, R: FloatArray) -> None:
     """Write the rotation matrix of eq. (4) for Euler angles ``phi`` (rad) into ``R`` (3x3)."""
     rows = _entries(np.cos(phi[0]), np.sin(phi[0]), np.cos(phi[1]), np.sin(phi[1]),
@@ -59,7 +60,7 @@ def rotation_and_axes_into(phi_x: float, phi_y: float, phi_z: float,
     return cz * cy, sz * cy, -sy, -sz, cz
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def wrench_matrix_into(
     pose: FloatArray, base: FloatArray, platform: FloatArray, W: FloatArray, R: FloatArray
 ) -> float:
@@ -108,7 +109,7 @@ def wrench_matrix_into(
     return shortest
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def cable_lengths_into(
     pose: FloatArray, base: FloatArray, platform: FloatArray, out: FloatArray, R: FloatArray
 ) -> None:
@@ -199,7 +200,7 @@ PULLEY_COLUMNS = 7
 """Columns of a pulley table row: radius (m), unit axis (3), entry point F (3, world, m)."""
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def _pulley_cable(d0: float, d1: float, d2: float, row: FloatArray
                   ) -> tuple[float, float, float, float, float]:
     """Straight length s (m), whole length s + r beta (m) and u (3) of a pulley cable to the
@@ -229,7 +230,7 @@ def _pulley_cable(d0: float, d1: float, d2: float, row: FloatArray
     return s, s + r * beta, l0 / s, l1 / s, l2 / s
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def cable_wrench_into(pose: FloatArray, base: FloatArray, platform: FloatArray,
                       pulleys: FloatArray, W: FloatArray, R: FloatArray) -> float:
     """:func:`wrench_matrix_into` with swivel pulleys; returns the shortest straight part (m).
@@ -267,7 +268,7 @@ def cable_wrench_into(pose: FloatArray, base: FloatArray, platform: FloatArray,
     return shortest
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def cable_lengths_pulley_into(pose: FloatArray, base: FloatArray, platform: FloatArray,
                               pulleys: FloatArray, out: FloatArray, R: FloatArray) -> None:
     """Cable lengths (m) with swivel pulleys (straight part + wrapped arc) into ``out``."""

@@ -48,6 +48,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.geometry import _pulley_cable, rotation_into
 
 FloatArray = NDArray[np.float64]
@@ -70,7 +71,7 @@ SHARED_TOL = 1e-9
 # --- closed-form distances -------------------------------------------------------------------
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def _point_segment_sq(px: float, py: float, pz: float, ax: float, ay: float, az: float,
                       dx: float, dy: float, dz: float, dd: float) -> float:
     """Squared distance from point P to the segment A + t d, t in [0, 1] (``dd = d.d``)."""
@@ -86,7 +87,7 @@ def _point_segment_sq(px: float, py: float, pz: float, ax: float, ay: float, az:
     return ex * ex + ey * ey + ez * ez
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def segment_distance_kernel(p0: FloatArray, p1: FloatArray, q0: FloatArray,
                             q1: FloatArray) -> float:
     """Distance (m) between the segments ``[p0, p1]`` and ``[q0, q1]`` (3-vectors, m).
@@ -126,7 +127,7 @@ def segment_distance_kernel(p0: FloatArray, p1: FloatArray, q0: FloatArray,
     return float(np.sqrt(max(best, 0.0)))
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def segment_box_distance_kernel(p0: FloatArray, p1: FloatArray, lo: FloatArray,
                                 hi: FloatArray, ts: FloatArray) -> float:
     """Distance (m) from the segment ``[p0, p1]`` to the box ``[lo, hi]`` (0 if they meet).
@@ -186,7 +187,7 @@ def segment_box_distance_kernel(p0: FloatArray, p1: FloatArray, lo: FloatArray,
 # --- per pose ----------------------------------------------------------------------------------
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def cable_ends_into(pose: FloatArray, base: FloatArray, platform: FloatArray,
                     pulleys: FloatArray, ends: FloatArray, R: FloatArray) -> None:
     """Write the cable segments at ``pose`` into ``ends`` (m, 6): start (3) and end (3), world.
@@ -209,7 +210,7 @@ def cable_ends_into(pose: FloatArray, base: FloatArray, platform: FloatArray,
         ends[i, 3], ends[i, 4], ends[i, 5] = d0, d1, d2
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def _inside_hull(pose: FloatArray, R: FloatArray, ends: FloatArray, i: int,
                  normals: FloatArray, offsets: FloatArray) -> bool:
     """Does cable i pass through the interior of the (shrunk) hull ``normals x <= offsets``
@@ -240,7 +241,7 @@ def _inside_hull(pose: FloatArray, R: FloatArray, ends: FloatArray, i: int,
     return t_out > t_in
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def interference_one(pose: FloatArray, base: FloatArray, platform: FloatArray,
                      pulleys: FloatArray, skip: BoolArray, diameter: float,
                      hull_normals: FloatArray, hull_offsets: FloatArray, spheres: FloatArray,

@@ -36,6 +36,7 @@ from cdpr_cli.allocation._linalg import (
     cholesky_solve,
     normal_equations_into,
 )
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.geometry import (
     _pulley_cable,
     cable_lengths_pulley_into,
@@ -110,7 +111,7 @@ def hold_locked(free: FloatArray, N: FloatArray, g: FloatArray) -> None:
             g[a] = 0.0
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def length_jacobian_into(pose: FloatArray, base: FloatArray, platform: FloatArray,
                          pulleys: FloatArray, L: FloatArray, J: FloatArray,
                          R: FloatArray) -> None:
@@ -312,7 +313,7 @@ def _straight_lengths(margs: Any, X: FloatArray, L: FloatArray, J: FloatArray,
     return True
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
                   pulleys: FloatArray, guess: FloatArray, out: FloatArray, work: FkWork,
                   max_iter: int, xtol: float, residual_tol: float) -> tuple[int, int, float]:
@@ -349,7 +350,7 @@ def fk_solve_into(lengths: FloatArray, base: FloatArray, platform: FloatArray,
                          work, max_iter, xtol, residual_tol)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def velocity_from_rates_into(J: FloatArray, rates: FloatArray, out: FloatArray,
                              N: FloatArray, g: FloatArray,
                              free: FloatArray | None = None) -> bool:

@@ -43,6 +43,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.catenary import OK, end_force, plane_of, tension_state
 from cdpr_cli.model.dynamics import acceleration_into
 from cdpr_cli.model.geometry import rotation_into
@@ -211,7 +212,7 @@ def _rhs(plant: Plant, cab: Cables, z: FloatArray, H: FloatArray, wk: CatenaryWo
         dz[12] = 0.0
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def step_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: FloatArray,
                 H: FloatArray, dt: float, substeps: int, wk: CatenaryWork) -> None:
     """Advance the platform (``X``, ``V``) by ``dt`` (s) in ``substeps`` RK4 steps on
@@ -231,7 +232,7 @@ def step_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: Fl
     platform_state_out(rigid, z, X, V, wk.R)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def record_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
                   applied: FloatArray, rec: Any, i: int, wk: CatenaryWork) -> None:
     """Sample ``i``: the winches set the unstrained lengths for the clipped request in

@@ -19,6 +19,8 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
+
 if TYPE_CHECKING:
     from cdpr_cli.scenario.models import Scenario
 
@@ -58,7 +60,7 @@ def n_random_terms(table: FloatArray) -> int:
     return int(np.sum(table[:, 0] == RANDOM))
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def disturbance_into(table: FloatArray, t: float, normals: FloatArray, out: FloatArray) -> None:
     """Sum of the terms at ``t`` (s) into ``out`` (6,); ``normals`` (R, 6): this period's draws."""
     for i in range(6):

@@ -48,6 +48,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.dynamics import acceleration_into
 from cdpr_cli.model.geometry import cable_lengths_into, wrench_matrix_into
 from cdpr_cli.plant.base import Plant, rk4_finish_into, rk4_stage_into
@@ -398,7 +399,7 @@ def record_elastic(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
             torque[j] = min(max(T, -cab.torque_max), cab.torque_max)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def step_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: FloatArray,
                 H: FloatArray, dt: float, substeps: int, wk: ElasticWork) -> None:
     """The closed loop's plant step with elastic cables: the platform (model
@@ -408,7 +409,7 @@ def step_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray, tau: Fl
                  plant.model == RIGID_BODY, False)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def record_kernel(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
                   applied: FloatArray, rec: Any, i: int, wk: ElasticWork) -> None:
     """Sample ``i`` of the chunk's cable series ``rec``

@@ -33,6 +33,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.geometry import _pulley_cable
 from cdpr_cli.model.rotation import rzyx_entries
 from cdpr_cli.plant.base import Plant
@@ -226,7 +227,7 @@ def _advance(plant: Plant, X: FloatArray, V: FloatArray, tau: FloatArray, H: Flo
         V[axis] = v3
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def point_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
                  H: FloatArray, dt: float, substeps: int, wk: PointWork) -> None:
     """Advance the position ``X[:3]`` (m) and velocity ``V[:3]`` (m/s) by one control period
@@ -236,7 +237,7 @@ def point_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: Floa
     _advance(plant, X, V, tau, H, dt, substeps, wk.free_x, wk.free_y, wk.free_z, -1, 0.0)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def planar_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
                   H: FloatArray, dt: float, substeps: int, wk: PlanarWork) -> None:
     """:func:`point_kernel` with the angle ``X[wk.axis]`` (rad) free too (rate in rad/s):

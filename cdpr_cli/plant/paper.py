@@ -14,12 +14,13 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.plant.base import Plant, Rk4Work, rk4_step
 
 FloatArray = NDArray[np.float64]
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
            H: FloatArray, dt: float, substeps: int, wk: Rk4Work) -> None:
     """The closed loop's plant step (the family's signature, :mod:`cdpr_cli.plant.registry`):

@@ -37,6 +37,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.dynamics import acceleration_into, com_wrench_into
 from cdpr_cli.model.geometry import cable_wrench_into
 from cdpr_cli.plant.base import (
@@ -97,7 +98,7 @@ def tables(free: tuple[int, ...], inertia: FloatArray) -> tuple[FloatArray, Floa
     return mask, rot_inv
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
            H: FloatArray, dt: float, substeps: int, wk: RestrictedWork) -> None:
     """Advance pose ``X`` (m, rad) and rate ``V`` by one control period ``dt`` (s) in
@@ -174,7 +175,7 @@ def com_mass_matrix_into(mass: float, inertia: FloatArray, R: FloatArray, com: F
             M[3 + i, 3 + j] = inertia[i, j] - mass * kk
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def com_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
                H: FloatArray, dt: float, substeps: int, wk: RestrictedComWork) -> None:
     """The restricted paper model with the centre of mass off the platform origin
@@ -282,7 +283,7 @@ def make_pattern_work(plant_code: int, cable_code: int, m: int, free: tuple[int,
     return make_work(m, mask, rot_inv)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def rigid_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
                  H: FloatArray, dt: float, substeps: int, wk: RestrictedRigidWork) -> None:
     """``rigid_body`` on ``3R``: the Newton-Euler step of
@@ -291,7 +292,7 @@ def rigid_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: Floa
     rigid_body_step(plant, X, V, tau, H, dt, substeps, wk.rigid, True)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def elastic_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
                    H: FloatArray, dt: float, substeps: int, wk: RestrictedElasticWork) -> None:
     """Elastic cables on winches on a motion pattern: the step of
@@ -306,7 +307,7 @@ def elastic_kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: Fl
     elastic_step(plant, cab, X, V, ew.tau_d, H, dt, substeps, ew, inv, rigid, rigid)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def elastic_record(plant: Plant, cab: Any, X: FloatArray, V: FloatArray,
                    applied: FloatArray, rec: Any, i: int, wk: RestrictedElasticWork) -> None:
     """:func:`cdpr_cli.plant.elastic.record_kernel` with the scratch of

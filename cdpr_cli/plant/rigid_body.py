@@ -30,6 +30,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.geometry import rotation_into, wrench_matrix_into
 from cdpr_cli.plant.base import Plant, rk4_finish_into, rk4_stage_into
 
@@ -298,7 +299,7 @@ def rigid_wrench_into(mass: float, inertia: FloatArray, gravity: FloatArray, pos
         U[3 + i] = R[i, 0] * t0 + R[i, 1] * t1 + R[i, 2] * t2
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def kernel(plant: Plant, cab: Any, X: FloatArray, V: FloatArray, tau: FloatArray,
            H: FloatArray, dt: float, substeps: int, wk: RigidWork) -> None:
     """The closed loop's plant step (the family's signature, :mod:`cdpr_cli.plant.registry`)."""

@@ -9,6 +9,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.geometry import rotation_into
 from cdpr_cli.plant.base import Plant
 from cdpr_cli.plant.elastic import Cables, lengths_rates_into
@@ -89,7 +90,7 @@ def model_wrench_into(belief: Plant, com: FloatArray, pose: FloatArray, vel: Flo
     U[5] += r0 * U[1] - r1 * U[0]
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def record_ideal(plant: Plant, cab: Cables, X: FloatArray, V: FloatArray,
                  applied: FloatArray, rec: Any, i: int, wk: Any) -> None:
     """Sample ``i`` of the chunk's cable series ``rec``

@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cdpr_cli.allocation._linalg import cholesky_factor, cholesky_solve
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.kinematics import FK_CONVERGED, FK_INVALID, FK_SINGULAR, length_jacobian_into
 from cdpr_cli.sensing.kernels import measure_lengths_into
 
@@ -43,7 +44,7 @@ FloatArray = NDArray[np.float64]
 N_STATE = 12
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def ekf_predict(x: FloatArray, P: FloatArray, a: FloatArray, q: FloatArray,
                 dt: float) -> None:
     """Advance the state ``x`` (12,) and covariance ``P`` (12, 12) by one period ``dt`` (s).
@@ -70,7 +71,7 @@ def ekf_predict(x: FloatArray, P: FloatArray, a: FloatArray, q: FloatArray,
         P[6 + j, 6 + j] += qj * dt * dt
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def ekf_update(x: FloatArray, P: FloatArray, z: FloatArray, h: FloatArray, J: FloatArray,
                r: float, PHt: FloatArray, S: FloatArray, K: FloatArray, y: FloatArray) -> bool:
     """Fold the measurement ``z`` (m,) with prediction ``h`` (m,) and ``H = [J, 0]`` in.
@@ -122,7 +123,7 @@ def ekf_update(x: FloatArray, P: FloatArray, z: FloatArray, h: FloatArray, J: Fl
     return True
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def kernel(ss: Any, sw: Any, base: FloatArray, platform: FloatArray, pulleys: FloatArray,
            fk_base: FloatArray, fk_platform: FloatArray, fk_pulleys: FloatArray,
            X: FloatArray, noise: FloatArray, accel: FloatArray, mpose: FloatArray,

@@ -40,6 +40,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from cdpr_cli.jit import NO_REFCOUNTS
 from cdpr_cli.model.catenary import OK as CAT_OK
 from cdpr_cli.model.catenary import catenary_fk_into, end_force, plane_of
 from cdpr_cli.model.geometry import cable_lengths_pulley_into, rotation_into
@@ -294,7 +295,7 @@ def measure_rest_lengths_into(ss: SensingSetup, sw: SensingWork, base: FloatArra
         lengths_out[i] = v
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def state_kernel(ss: SensingSetup, sw: SensingWork, base: FloatArray, platform: FloatArray,
                  pulleys: FloatArray, fk_base: FloatArray, fk_platform: FloatArray,
                  fk_pulleys: FloatArray, X: FloatArray, noise: FloatArray, accel: FloatArray,
@@ -322,7 +323,7 @@ def state_kernel(ss: SensingSetup, sw: SensingWork, base: FloatArray, platform: 
     return FK_CONVERGED
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, **NO_REFCOUNTS)
 def encoders_kernel(ss: SensingSetup, sw: SensingWork, base: FloatArray, platform: FloatArray,
                  pulleys: FloatArray, fk_base: FloatArray, fk_platform: FloatArray,
                  fk_pulleys: FloatArray, X: FloatArray, noise: FloatArray, accel: FloatArray,
