@@ -11,7 +11,14 @@ import numpy as np
 import pytest
 
 from cdpr_cli.errors import ScenarioError, UnknownNameError
-from cdpr_cli.plant.registry import PAPER, RIGID_BODY, get_plant, plant_names
+from cdpr_cli.io.writer import CABLE_MODEL_SERIES
+from cdpr_cli.plant.registry import (
+    CABLE_MODELS,
+    PAPER,
+    RIGID_BODY,
+    get_plant,
+    plant_names,
+)
 from cdpr_cli.scenario.loader import load_scenario
 from cdpr_cli.sim.runner import build_setup_of, run_scenario
 
@@ -24,6 +31,14 @@ def test_registry_names_and_codes() -> None:
     with pytest.raises(UnknownNameError, match="available: paper, rigid_body"):
         get_plant("newton")
 
+
+
+def test_cable_models_record_only_series_the_writer_knows() -> None:
+    # the writer writes a cable model's series from this one list: a name outside it would
+    # be dropped from every results file without a word
+    for spec in CABLE_MODELS:
+        assert set(spec.series) <= set(CABLE_MODEL_SERIES), spec.name
+    assert {s for spec in CABLE_MODELS for s in spec.series} == set(CABLE_MODEL_SERIES)
 
 def test_setup_carries_plant_and_controller_models(case1_path: Path) -> None:
     setup = build_setup_of(load_scenario(case1_path).model)

@@ -61,7 +61,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cdpr_cli.model.geometry import cable_wrench_into
+from cdpr_cli.model.geometry import cable_wrench_into, cable_wrench_matrices
 from cdpr_cli.workspace.robot import WorkspaceRobot, boundary_band
 
 FloatArray = NDArray[np.float64]
@@ -567,16 +567,12 @@ def capacity_margin(
                           1.0 / robot.moment_length, tables.s, tables.missing, tables.nonbasis,
                           float(rank_tol), min(n, 16 * numba.get_num_threads()), margin, status)
     elif n:
-        from cdpr_cli.model.geometry import cable_wrench_matrices
-
         _margins_of_matrices(cable_wrench_matrices(P, robot.base, robot.platform,
                                                    robot.pulleys),
                              c, h, tmin, tmax, 1.0 / robot.moment_length, tables.s,
                              tables.missing, tables.nonbasis, float(rank_tol), margin, status)
     bad = status == STATUS_RANK_DEFICIENT
     if settle and np.any(bad):
-        from cdpr_cli.model.geometry import cable_wrench_matrices
-
         idx = np.flatnonzero(bad)
         Ws = cable_wrench_matrices(P[idx], robot.base, robot.platform, robot.pulleys)
         cc = c[idx] if c.shape[0] > 1 else c
