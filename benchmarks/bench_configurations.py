@@ -3,7 +3,8 @@ the compile time of a first and a second configuration.
 
 Usage::
 
-    python benchmarks/bench_configurations.py [--repeats 5] [--json benchmarks/out/configs.json]
+    python benchmarks/bench_configurations.py [--repeats 5] [--compile-repeats 3] \\
+        [--json benchmarks/out/configs.json]
 
 1. **Loop against the old loop.** ``cdpr run scenarios/case1.yaml --set
    simulation.duration=200`` (200,001 steps, paper plant, BVLS) as a subprocess, here and
@@ -16,7 +17,8 @@ Usage::
    of ``nullspace`` (``examples/plugins``, put on ``PYTHONPATH``) against the built-in.
 3. **Compile.** A fresh ``NUMBA_CACHE_DIR``: the user CPU time of the first ``cdpr run`` of
    case 1, then of ``rigid_body`` + ``nullspace`` on the same cache (what the second
-   configuration adds).
+   configuration adds), then the old loop's first run on its own fresh cache;
+   ``--compile-repeats`` rounds of the three, alternating.
 
 Timings are medians of ``--repeats`` runs with their min-max; the load average is printed
 first. Compare numbers of one run only.
@@ -75,6 +77,7 @@ def spread(values: list[float]) -> dict[str, Any]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--compile-repeats", type=int, default=3)
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, text=True,
@@ -133,16 +136,24 @@ def main() -> int:
                        ("state/pose", "state/velocity", "tension/requested",
                         "tension/applied", "control/wrench"))
         report["bit_identical_to_old_loop"] = same
-        # compile: a fresh cache, first and second configuration
-        fresh = t / "cache-fresh"
-        _, first = cdpr(ROOT, ["run", CASE1, "-o", str(t / "c1.h5"), "-q"], fresh)
-        _, second = cdpr(ROOT, ["run", CASE1, "--set", "simulation.model=rigid_body",
-                                "-a", "nullspace", "-o", str(t / "c2.h5"), "-q"], fresh)
-        _, old_first = cdpr(old, ["run", CASE1, "-o", str(t / "c0.h5"), "-q"],
-                            t / "cache-old-fresh")
-        report["compile_user_cpu_s"] = {"first run, case 1": first,
-                                        "second configuration (rigid_body + nullspace)":
-                                        second, "old loop (5c2ce35), first run": old_first}
+        # compile: fresh caches, alternating the two trees (this VM's speed drifts by up
+        # to a third within minutes: only runs side by side compare)
+        first, second, old_first = [], [], []
+        for rep in range(args.compile_repeats):
+            fresh = t / f"cache-fresh-{rep}"
+            first.append(cdpr(ROOT, ["run", CASE1, "-o", str(t / "c1.h5"), "-q"], fresh)[1])
+            second.append(cdpr(ROOT, ["run", CASE1, "--set", "simulation.model=rigid_body",
+                                      "-a", "nullspace", "-o", str(t / "c2.h5"), "-q"],
+                               fresh)[1])
+            old_first.append(cdpr(old, ["run", CASE1, "-o", str(t / "c0.h5"), "-q"],
+                                  t / f"cache-old-fresh-{rep}")[1])
+            shutil.rmtree(fresh)
+            print(f"compile {rep + 1}/{args.compile_repeats}: first {first[-1]:.1f} s, "
+                  f"second +{second[-1]:.1f} s, old loop {old_first[-1]:.1f} s", flush=True)
+        report["compile_user_cpu_s"] = {
+            "first run, case 1": spread(first),
+            "second configuration (rigid_body + nullspace)": spread(second),
+            "old loop (5c2ce35), first run": spread(old_first)}
     base = report["loop"]["old loop (5c2ce35), paper + bvls"]["median"]
     print("\n| configuration | steps/s median [min-max] | vs old loop |")
     print("|---|---:|---:|")
@@ -153,10 +164,10 @@ def main() -> int:
     print(f"\nplugin nullspace / built-in: "
           f"{report['loop']['nullspace (plugin copy)']['median'] / builtin:.2f}x")
     print(f"case 1 bit-identical to the old loop: {report['bit_identical_to_old_loop']}")
-    print("\n| compile (fresh cache) | user CPU s |")
+    print("\n| compile (fresh cache) | user CPU s median [min-max] |")
     print("|---|---:|")
     for name, v in report["compile_user_cpu_s"].items():
-        print(f"| {name} | {v:.1f} |")
+        print(f"| {name} | {v['median']:.1f} [{v['min']:.1f}-{v['max']:.1f}] |")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(report, indent=1))

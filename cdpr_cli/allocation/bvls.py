@@ -46,7 +46,7 @@ from cdpr_cli.allocation.status import (
     STATUS_SINGULAR,
     residual_norm,
 )
-from cdpr_cli.jit import NO_REFCOUNTS
+from cdpr_cli.jit import NO_REFCOUNTS, call
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -582,18 +582,18 @@ def bvls_nearest(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray,
     ``1e-6 (1 + ||U||)`` (the wrench is out of reach), ``STATUS_MAX_ITER``.
     """
     unorm = np.sqrt(sum_squares(U, U.shape[0]))
-    if dual_projection(W, U, lo, hi, ref, out, wk, max_iter) == 0 and (
+    if call(dual_projection, W, U, lo, hi, ref, out, wk, max_iter) == 0 and (
         residual_norm(W, U, out) <= RESIDUAL_RTOL * (1.0 + unorm)
     ):
         return STATUS_OK  # U is reachable: its minimisers are exactly {W tau = U} in bounds
     p, m = W.shape
     rank = wk.ivec[RANK, 0]
     d = m - rank  # dual_projection left null(W) in wk.mat[N_]
-    status = bvls_phase1(W, U, lo, hi, out, wk, max_iter, 1e-13 * (1.0 + unorm), True)
-    status |= project_nearest(W, lo, hi, ref, out, wk, max_iter, d)
+    status = call(bvls_phase1, W, U, lo, hi, out, wk, max_iter, 1e-13 * (1.0 + unorm), True)
+    status |= call(project_nearest, W, lo, hi, ref, out, wk, max_iter, d)
     if rank < p:
         status |= STATUS_SINGULAR
-    return status | finish_status(W, U, lo, hi, ref, out, unorm)
+    return status | call(finish_status, W, U, lo, hi, ref, out, unorm)
 
 
 @numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)

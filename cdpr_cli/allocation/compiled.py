@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from cdpr_cli.allocation.bvls import BvlsWork
 from cdpr_cli.allocation.polygon import OBJECTIVES
 from cdpr_cli.allocation.status import STATUS_RATE_LIMITED
-from cdpr_cli.jit import NO_REFCOUNTS
+from cdpr_cli.jit import NO_REFCOUNTS, call
 
 FloatArray = NDArray[np.float64]
 
@@ -119,10 +119,11 @@ def allocate_with(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: Floa
     if rate < np.inf:
         if rate_bounds(lo, hi, rate, wk):
             aux = wk.aux  # full rows (2m + 8 long): the kernels take m from W, not from lo
-            status = kernel(user, W, U, aux[RLO], aux[RHI], ref, out, wk, max_iter, params)
+            status = call(kernel, user, W, U, aux[RLO], aux[RHI], ref, out, wk, max_iter,
+                                      params)
             status |= rate_limited_status(lo, hi, out, wk)
         else:
-            status = kernel(user, W, U, lo, hi, ref, out, wk, max_iter, params)
+            status = call(kernel, user, W, U, lo, hi, ref, out, wk, max_iter, params)
         remember(out, wk)
         return status
-    return kernel(user, W, U, lo, hi, ref, out, wk, max_iter, params)
+    return call(kernel, user, W, U, lo, hi, ref, out, wk, max_iter, params)

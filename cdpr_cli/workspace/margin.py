@@ -61,6 +61,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cdpr_cli.jit import call
 from cdpr_cli.model.geometry import cable_wrench_into, cable_wrench_matrices
 from cdpr_cli.workspace.robot import WorkspaceRobot, boundary_band
 
@@ -435,8 +436,8 @@ def _margins_of_matrices(
     work = margin_work(m)
     for k in range(n):
         ci = k if per_centre else 0
-        val, st = margin_one(Ws[k], centres[ci], half, tmin, tmax, inv_length, sub_s, sub_miss,
-                             sub_nb, rank_tol, work)
+        val, st = call(margin_one, Ws[k], centres[ci], half, tmin, tmax, inv_length, sub_s,
+                                    sub_miss, sub_nb, rank_tol, work)
         out_margin[k] = val
         out_status[k] = st
 
