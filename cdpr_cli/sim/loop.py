@@ -21,7 +21,6 @@ from cdpr_cli._clock import monotonic_ns
 from cdpr_cli.allocation.bvls import BvlsWork
 from cdpr_cli.allocation.compiled import allocate_with
 from cdpr_cli.allocation.status import residual_norm
-from cdpr_cli.jit import call
 from cdpr_cli.model.geometry import cable_wrench_into
 from cdpr_cli.plant.base import Plant
 from cdpr_cli.plant.disturbance import disturbance_into
@@ -221,14 +220,14 @@ def chunk_loop(setup: Setup, k0: int, i0: int, n: int, n_total: int, X: FloatArr
             mpose, mvel = o_mpose[i], o_mvel[i]
             # lengths are measured on the true robot; FK solves with the controller's
             # geometry; acc still holds the acceleration commanded over the last period
-            o_fk[i] = call(sense, ss, sw, base, platform, pulleys, bbase, bplatform, bpulleys,
-                                   X, n_len[i], acc, mpose, mvel, o_sensed[i], o_cov[i])
+            o_fk[i] = sense(ss, sw, base, platform, pulleys, bbase, bplatform, bpulleys, X,
+                            n_len[i], acc, mpose, mvel, o_sensed[i], o_cov[i])
             rpose, rvel, racc = o_rpose[i], o_rvel[i], o_racc[i]
             evaluate_into(trajectory, t, rpose, rvel, racc)
             # the controller computes U with its model (paper or rigid_body) and centre of
             # mass
-            call(control, control_user, gains, belief, com, mpose, mvel, rpose, rvel, racc,
-                           o_s[i], o_U[i], acc, R)
+            control(control_user, gains, belief, com, mpose, mvel, rpose, rvel, racc, o_s[i],
+                    o_U[i], acc, R)
             cable_wrench_into(mpose, bbase, bplatform, bpulleys, W, R)
             disturbance_into(dist, t, n_dist[i], o_H[i])
             if reduced:
@@ -247,7 +246,7 @@ def chunk_loop(setup: Setup, k0: int, i0: int, n: int, n_total: int, X: FloatArr
             for j in range(m):
                 # a cable cannot push, a winch saturates
                 applied[j] = min(max(o_req[i, j], 0.0), tmax[j])
-            call(record, plant, cables, X, V, applied, rec, i, rk4)
+            record(plant, cables, X, V, applied, rec, i, rk4)
             if s_cat:
                 for j in range(m):
                     s_rest[j] = o_rest[i, j]
@@ -264,7 +263,7 @@ def chunk_loop(setup: Setup, k0: int, i0: int, n: int, n_total: int, X: FloatArr
             if eo > limits[1]:
                 return i + 1 - i0, _diverged(why, ORIENTATION_ERROR, eo, limits[1])
             if k + 1 < n_total:
-                call(step, plant, cables, X, V, applied, o_H[i], dt, substeps, rk4)
+                step(plant, cables, X, V, applied, o_H[i], dt, substeps, rk4)
                 code = _checked(X, V, box_min, box_max, why)
                 if code != OK:
                     return i + 1 - i0, code
