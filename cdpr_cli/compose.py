@@ -63,24 +63,24 @@ import numba
 from cdpr_cli.allocation.batch import batch_loop
 '''
 
-# the loop allocates nothing: no reference counting (cdpr_cli.jit)
+# the loop allocates nothing: no reference counting, no C wrapper (cdpr_cli.jit)
 LOOP = '''
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, _nrt=False, no_cfunc_wrapper=True)
 def run_chunk(setup, k0, n, n_total, X, V, noise, out, scr, budget_ns):
     return chunk_loop(setup, k0, 0, n, n_total, X, V, noise, out, scr, budget_ns, ALL_PHASES,
                       REDUCED, ALLOCATE, ALLOCATE_USER, CONTROL, CONTROL_USER, SENSE, STEP,
                       RECORD)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, _nrt=False, no_cfunc_wrapper=True)
 def control(setup, k0, i, n_total, X, V, noise, out, scr):
     chunk_loop(setup, k0, i, 1, n_total, X, V, noise, out, scr, 1 << 62, CONTROL_PHASE,
                REDUCED, ALLOCATE, ALLOCATE_USER, CONTROL, CONTROL_USER, SENSE, STEP,
                RECORD)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, _nrt=False, no_cfunc_wrapper=True)
 def apply(setup, k0, i, n_total, X, V, noise, out, scr):
     return chunk_loop(setup, k0, i, 1, n_total, X, V, noise, out, scr, 1 << 62, APPLY_PHASE,
                       REDUCED, ALLOCATE, ALLOCATE_USER, CONTROL, CONTROL_USER, SENSE, STEP,

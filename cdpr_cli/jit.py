@@ -7,7 +7,10 @@ arithmetic in the closed loop (an atomic increment and decrement for each array 
 from a tuple or bound to an inlined helper). numba refuses to compile such a function
 when it allocates (``np.empty``, an array expression), so the rule cannot be broken
 silently. ``_nrt`` is numba's own option for this, which it uses for its allocation-free
-helpers; it is not in numba's typed signature, hence the mapping.
+helpers; it is not in numba's typed signature, hence the mapping. Such a kernel is
+also compiled without a C-callable wrapper (``no_cfunc_wrapper``), which numba uses only
+when a function is passed around as a first-class function value: one function less to
+compile per kernel.
 
 A big kernel is called as ``call(kernel, arg, ...)`` rather than ``kernel(arg, ...)``:
 by its address, without linking its code into the caller's. numba links every callee's
@@ -40,8 +43,8 @@ import llvmlite.binding as ll
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-NO_REFCOUNTS: Final[dict[str, Any]] = {"_nrt": False}
-"""``numba.njit`` options of an allocation-free kernel: no reference counting."""
+NO_REFCOUNTS: Final[dict[str, Any]] = {"_nrt": False, "no_cfunc_wrapper": True}
+"""``numba.njit`` options of an allocation-free kernel: no reference counting, no C wrapper."""
 
 
 def _find(module: str, qualname: str) -> Any:

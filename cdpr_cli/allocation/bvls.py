@@ -132,7 +132,7 @@ def _cholesky_free(x: FloatArray, wk: BvlsWork, nf: int) -> bool:
     return True
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def _solve_free(W: FloatArray, U: FloatArray, x: FloatArray, wk: BvlsWork) -> int:
     """Least squares on the free columns, the bound ones fixed; solution in ``wk.vec[Z]``."""
     p, m = W.shape
@@ -272,7 +272,7 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
     return status
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def null_space(W: FloatArray, wk: BvlsWork) -> int:
     """Orthonormal null-space basis of W into ``wk.mat[N_][:, :d]``; return ``m - rank W``."""
     p, m = W.shape
