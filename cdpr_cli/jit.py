@@ -60,7 +60,8 @@ def bind(module: str, qualname: str, argtypes: tuple[Any, ...], symbol: str) -> 
     """Compile (or load from its cache) ``module.qualname`` for ``argtypes`` and register
     its address as ``symbol``; numba runs this again before it loads a cached caller."""
     dispatcher = _find(module, qualname)
-    dispatcher.compile(argtypes)
+    if argtypes not in dispatcher.overloads:  # compiled eagerly for one signature, or not
+        dispatcher.compile(argtypes)
     result = dispatcher.overloads[argtypes]
     ll.add_symbol(symbol, result.library.get_pointer_to_function(result.fndesc.llvm_func_name))
 

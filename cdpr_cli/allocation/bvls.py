@@ -150,7 +150,7 @@ def _solve_free(W: FloatArray, U: FloatArray, x: FloatArray, wk: BvlsWork) -> in
         if onb[j] != 0:
             for r in range(p):
                 rhs[r] -= W[r, j] * x[j]
-    minnorm_lstsq(W, cols, nf, rhs, wk.vec[Z], wk.lsq)
+    call(minnorm_lstsq, W, cols, nf, rhs, wk.vec[Z], wk.lsq)
     return nf
 
 
@@ -197,7 +197,7 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
             _minnorm_from_qr(wk, p, m, p, U, z)
             nf = m
         else:
-            nf = _solve_free(W, U, x, wk)
+            nf = call(_solve_free, W, U, x, wk)
         first = False
         if nf == 0:
             break
@@ -233,7 +233,7 @@ def bvls_phase1(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray, x:
         onb[best] = 0
         # inner loop: at most m reflections back onto a bound
         for _inner in range(m + 1):
-            nf = _solve_free(W, U, x, wk)
+            nf = call(_solve_free, W, U, x, wk)
             alpha = 2.0
             hit = -1
             hit_side = 0
@@ -324,7 +324,7 @@ def dual_projection(W: FloatArray, U: FloatArray, lo: FloatArray, hi: FloatArray
     (U is out of reach), 2 when W is rank-deficient or the iteration cap was hit.
     """
     p, m = W.shape
-    d = null_space(W, wk)
+    d = call(null_space, W, wk)
     rank = m - d
     if rank < p:
         return 2
@@ -454,7 +454,7 @@ def project_nearest(W: FloatArray, lo: FloatArray, hi: FloatArray, ref: FloatArr
     """
     m = x.shape[0]
     if d < 0:
-        d = null_space(W, wk)
+        d = call(null_space, W, wk)
     if d == 0:
         return STATUS_OK
     N, lam, lt, p = wk.mat[N_], wk.vec[LAM], wk.vec[LT], wk.vec[STEP]
