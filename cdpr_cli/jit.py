@@ -16,12 +16,12 @@ A big kernel is called as ``call(kernel, arg, ...)`` rather than ``kernel(arg, .
 by its address, without linking its code into the caller's. numba links every callee's
 code into its caller and optimises and generates machine code for all of it again at
 every level of calls, so the closed loop's compile used to repeat the work of the
-allocator it calls, and BVLS's that of its phases. With ``call``, the caller's code holds
-only the call, and the kernel is compiled (or read from its own disk cache) once and
-shared by every caller. The price is that the kernel is not inlined into its caller:
-measured on the closed loop, calling the plant, controller and sensing kernels this way
-too cost 14 % of its speed, while the allocator and BVLS's phases cost nothing
-measurable, so only those are called by address.
+allocator it calls, and BVLS's that of its phases and their linear algebra. With
+``call``, the caller's code holds only the call, and the kernel is compiled (or read from
+its own disk cache) once and shared by every caller. The price is that the kernel is not
+inlined into its caller: measured on the closed loop, calling the plant, controller and
+sensing kernels this way too cost 14 % of its speed, while the allocator and BVLS's
+phases cost nothing measurable, so only those are called by address.
 
 The address is bound to a symbol named after the kernel and its argument types: when the
 caller is compiled, and, when the caller is read from numba's disk cache in another
