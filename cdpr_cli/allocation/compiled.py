@@ -108,7 +108,8 @@ def allocate_with(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: Floa
                   max_iter: int, params: FloatArray) -> int:
     """Solve one allocation problem with the allocator ``kernel``; tensions (N) into ``out``.
 
-    ``kernel`` is a registry entry's compiled kernel, called as
+    ``kernel`` is a registry entry's compiled kernel, called by its address
+    (:func:`cdpr_cli.jit.call`) as
     ``kernel(user, W, U, lo, hi, ref, out, wk, max_iter, params) -> status`` (``user``:
     the plugin's function, or ``0``). ``W`` (n, m) is the
     wrench matrix, ``U`` (n,) the wanted wrench (N, N m), ``lo``/``hi``/``ref`` (m,) the
@@ -120,7 +121,7 @@ def allocate_with(kernel: Any, user: Any, W: FloatArray, U: FloatArray, lo: Floa
         if rate_bounds(lo, hi, rate, wk):
             aux = wk.aux  # full rows (2m + 8 long): the kernels take m from W, not from lo
             status = call(kernel, user, W, U, aux[RLO], aux[RHI], ref, out, wk, max_iter,
-                                      params)
+                          params)
             status |= rate_limited_status(lo, hi, out, wk)
         else:
             status = call(kernel, user, W, U, lo, hi, ref, out, wk, max_iter, params)

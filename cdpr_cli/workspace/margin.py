@@ -437,7 +437,7 @@ def _margins_of_matrices(
     for k in range(n):
         ci = k if per_centre else 0
         val, st = call(margin_one, Ws[k], centres[ci], half, tmin, tmax, inv_length, sub_s,
-                                    sub_miss, sub_nb, rank_tol, work)
+                       sub_miss, sub_nb, rank_tol, work)
         out_margin[k] = val
         out_status[k] = st
 
